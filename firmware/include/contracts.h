@@ -1,0 +1,53 @@
+/*
+ * contracts.h - range contracts written beside the functions they bound.
+ *
+ * A firmware header states what each function accepts and guarantees with these macros,
+ * placed between the prototype and its semicolon:
+ *
+ *     int32_t angle_normalize(int32_t theta)
+ *       REQUIRES(...)
+ *       ENSURES(0 <= RESULT && RESULT < K_ANGLE_TURN);
+ *
+ * Under CBMC (the proofs build with -DIQP_CBMC) they become __CPROVER_requires /
+ * __CPROVER_ensures / __CPROVER_assigns, checked with --enforce-contract and used with
+ * --replace-call-with-contract.  For Frama-C, tools/gen_acsl.py rewrites the same clauses
+ * into ACSL (requires/ensures/assigns); the range names inside them come from the
+ * generated ranges.h, so both tools read one source of ranges.  For every compiler they
+ * vanish.
+ *
+ * Modules include "ranges.h" (generated per configuration) for the range names.
+ *
+ * Only C expressions that mean the same in C, CBMC and ACSL belong inside: comparisons,
+ * &&, ||, !, arithmetic that cannot overflow (widen with (int64_t) where needed), the
+ * helpers below.  Implication is written with IMPLIES(a, b).
+ */
+#ifndef IQP_CONTRACTS_H
+#define IQP_CONTRACTS_H
+
+#if defined(IQP_CBMC)
+#define REQUIRES(...) __CPROVER_requires(__VA_ARGS__)
+#define ENSURES(...) __CPROVER_ensures(__VA_ARGS__)
+#define ASSIGNS(...) __CPROVER_assigns(__VA_ARGS__)
+#define RESULT __CPROVER_return_value
+#define OLD(x) __CPROVER_old(x)
+/* p points to one valid, separate object of its type */
+#define VALID(p) __CPROVER_is_fresh((p), sizeof(*(p)))
+#define VALID_ARRAY(p, n) __CPROVER_is_fresh((p), sizeof(*(p)) * (n))
+#define ASSERT(cond, msg) __CPROVER_assert((cond), msg)
+#else
+#define REQUIRES(...)
+#define ENSURES(...)
+#define ASSIGNS(...)
+#define ASSERT(cond, msg) ((void)0)
+#endif
+
+/* Helpers usable inside contract clauses (plain C expressions). */
+#define IMPLIES(a, b) (!(a) || (b))
+/* v lies in the range NAME of ranges.toml (NAME_MIN <= v <= NAME_MAX). */
+#define IN_RANGE(NAME, v) ((NAME##_MIN) <= (v) && (v) <= (NAME##_MAX))
+/* v lies in [lo, hi]. */
+#define IN(lo, v, hi) ((lo) <= (v) && (v) <= (hi))
+/* |v| <= m, written without negating v (which could overflow). */
+#define ABS_LE(v, m) (-(m) <= (v) && (v) <= (m))
+
+#endif /* IQP_CONTRACTS_H */

@@ -1,0 +1,47 @@
+# mk/config.mk - which configuration of Q formats this make run builds, proves or tests.
+#
+# Every Q format of firmware/include/iq_config.h can be set on the command line:
+#   make test Q_COV=28            make prove Q_POS=26 Q_COV=22       make prove ANGLE_UNIT=deg
+# Unset ones keep the header's defaults.  Each configuration builds into its own directory,
+# build/cfg/$(CFG_NAME)/, so switching back and forth rebuilds nothing twice.
+
+TOP := $(abspath $(dir $(lastword $(MAKEFILE_LIST)))/..)
+CC ?= cc
+ifeq ($(origin CC),default)
+CC := gcc
+endif
+
+Q_VARS := GLOBAL_Q Q_POS Q_ANGLE Q_COV Q_GAIN Q_TRIG Q_SPEED
+CFG_FLAGS := $(foreach v,$(Q_VARS),$(if $($(v)),-D$(v)=$($(v))))
+ifneq ($(ANGLE_UNIT),)
+  ifeq ($(ANGLE_UNIT),deg)
+    CFG_FLAGS += -DANGLE_UNIT_DEG=1
+  else ifeq ($(ANGLE_UNIT),rad)
+    CFG_FLAGS += -DANGLE_UNIT_DEG=0
+  else
+    $(error ANGLE_UNIT must be rad or deg, not '$(ANGLE_UNIT)')
+  endif
+endif
+
+CFG_NAME := $(shell $(TOP)/tools/cfgname.sh $(CC) $(CFG_FLAGS))
+ifeq ($(CFG_NAME),)
+  $(error could not evaluate the configuration (is $(CC) installed?))
+endif
+CFG_DIR := $(TOP)/build/cfg/$(CFG_NAME)
+CFG_INC := $(CFG_DIR)/include
+CFG_HDR := $(CFG_INC)/ranges.h
+CFG_JSON := $(CFG_DIR)/config.json
+
+VENV := $(TOP)/.venv
+PY := $(VENV)/bin/python
+export PYTHONPATH := $(TOP):$(TOP)/tools
+export PATH := $(TOP)/.tools/bin:$(PATH)
+
+# The generated ranges header of this configuration (single source: firmware/ranges.toml).
+# The generator rewrites files only when their text changes; the stamp records the run.
+CFG_STAMP := $(CFG_DIR)/.generated
+$(CFG_STAMP): $(TOP)/firmware/ranges.toml $(TOP)/firmware/include/iq_config.h \
+              $(TOP)/tools/gen_config.py $(TOP)/tools/iqp/config.py | $(PY)
+	@$(PY) $(TOP)/tools/gen_config.py $(CFG_DIR) $(CFG_FLAGS)
+	@touch $@
+$(CFG_HDR) $(CFG_JSON): $(CFG_STAMP) ;

@@ -1,0 +1,1 @@
+"""iqproof host tools: configuration, build, binding and report helpers (host only)."""

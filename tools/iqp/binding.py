@@ -1,0 +1,179 @@
+"""The one Python binding of the firmware (cffi, API mode).
+
+Every Python tool calls the firmware through this module.  The declarations handed to cffi
+are extracted from the firmware's own public headers (preprocessed exactly as the firmware
+build sees them), and cffi's API mode compiles a C wrapper that includes those headers: a
+declaration that disagrees with the C code is a compile error, not a silent mismatch.  The
+integer constants of ranges.h are exported too, so Python reads every range from the same
+generated header the C code uses.
+
+    python -m iqp.binding build --variant host --cfg-dir build/cfg/<name> [-DQ_POS=..]
+    fw = iqp.binding.load()                   # default configuration, host variant
+    fw = iqp.binding.load(["Q_COV=28"], variant="checked")
+    fw.lib.iq_mpy(1 << 24, 3 << 23, 24)
+
+Never built with fast-math: -fno-fast-math is passed explicitly.
+"""
+from __future__ import annotations
+
+import argparse
+import dataclasses
+import hashlib
+import importlib.util
+import json
+import os
+import re
+import subprocess
+import sys
+from pathlib import Path
+from typing import Any
+
+from . import config
+
+TOP = config.TOP
+FW_INC = TOP / "firmware" / "include"
+UMBRELLA = "firmware.h"
+FAKE_LIBC = Path(__file__).resolve().parent / "fake_libc"
+VARIANTS = ("host", "checked", "san")
+
+# Types cffi knows natively; pycparser only needs their names.
+_FAKE_TYPEDEFS = "".join(
+    f"typedef int {t};\n" for t in (
+        "int8_t", "int16_t", "int32_t", "int64_t", "uint8_t", "uint16_t", "uint32_t",
+        "uint64_t", "size_t", "intptr_t", "uintptr_t"))
+_EXPORT_MACRO = re.compile(r"^(K_\w+|\w+_MIN|\w+_MAX|[A-Z][A-Z0-9_]*_(?:LEN|COUNT|BITS|BYTES|"
+                           r"SECTORS|MAX_OBS|MASK|FLAG_\w+|REASON_\w+|N))$")
+
+
+def _module_name(variant: str, cfg_name: str) -> str:
+    digest = hashlib.sha1(cfg_name.encode()).hexdigest()[:10]
+    return f"_fw_{variant}_{digest}"
+
+
+def _preprocess(flags: list[str], cfg_inc: Path, extra: list[str]) -> str:
+    cmd = ["gcc", "-E", "-P", "-nostdinc", f"-I{FAKE_LIBC}", f"-I{cfg_inc}", f"-I{FW_INC}",
+           "-DIQP_BINDING", *flags, *extra, str(FW_INC / UMBRELLA)]
+    return subprocess.run(cmd, check=True, capture_output=True, text=True).stdout
+
+
+def extract_cdef(flags: list[str], cfg_inc: Path) -> str:
+    """Declarations of the public headers, as cffi cdef text."""
+    import pycparser
+    from pycparser import c_ast, c_generator
+
+    text = _preprocess(flags, cfg_inc, [])
+    ast = pycparser.CParser().parse(_FAKE_TYPEDEFS + text, filename=UMBRELLA)
+    gen = c_generator.CGenerator()
+    out: list[str] = []
+    for node in ast.ext:
+        if isinstance(node, c_ast.Typedef) and node.name in _FAKE_TYPEDEFS.split():
+            continue
+        if isinstance(node, c_ast.FuncDef):
+            node = node.decl  # an inline definition becomes a declaration
+        if isinstance(node, c_ast.Decl):
+            node.storage = [s for s in node.storage if s not in ("static", "extern")]
+            node.funcspec = [f for f in node.funcspec if f != "inline"]
+        out.append(gen.visit(node) + ";")
+    # Integer constants: the K_* / *_MIN / *_MAX of ranges.h and the modules' sizes/codes.
+    macros = _preprocess(flags, cfg_inc, ["-dM"])
+    names = sorted({m.group(1) for m in re.finditer(r"^#define (\w+) \S", macros, flags=re.M)
+                    if _EXPORT_MACRO.match(m.group(1))})
+    out += [f"#define {n} ..." for n in names]
+    return "\n".join(out) + "\n"
+
+
+def build(variant: str, cfg_dir: Path, flags: list[str]) -> Path:
+    """Compile the extension module of one variant into cfg_dir/<variant>/bind/."""
+    import cffi
+
+    cfg_inc = cfg_dir / "include"
+    var_dir = cfg_dir / variant
+    bind_dir = var_dir / "bind"
+    bind_dir.mkdir(parents=True, exist_ok=True)
+    ffi = cffi.FFI()
+    cdef = extract_cdef(flags, cfg_inc)
+    (bind_dir / "cdef.h").write_text(cdef)
+    ffi.cdef(cdef)
+    compile_args = ["-std=c99", "-O2", "-fno-fast-math", "-fno-strict-aliasing", *flags]
+    link_args: list[str] = []
+    if variant == "san":
+        san = ["-fsanitize=address,undefined", "-fno-sanitize-recover=all"]
+        compile_args += san
+        link_args += san
+    if variant in ("checked", "san"):
+        compile_args.append("-DIQP_CHECKED")
+    name = _module_name(variant, cfg_dir.name)
+    ffi.set_source(name, f'#include "{UMBRELLA}"\n',
+                   include_dirs=[str(cfg_inc), str(FW_INC)],
+                   extra_objects=[str(var_dir / "libfirmware.a")],
+                   extra_compile_args=compile_args, extra_link_args=link_args)
+    so = ffi.compile(tmpdir=str(bind_dir), verbose=False)
+    return Path(so)
+
+
+@dataclasses.dataclass
+class Firmware:
+    """A loaded firmware library of one configuration and variant."""
+
+    ffi: Any
+    lib: Any
+    cfg: dict[str, Any]  # build/cfg/<name>/config.json
+    variant: str
+
+    def k(self, name: str) -> int:
+        """An integer constant of ranges.h (K_<NAME>), as the C code sees it."""
+        return int(getattr(self.lib, "K_" + name.upper()))
+
+    def range(self, name: str) -> tuple[int, int]:
+        n = name.upper()
+        return int(getattr(self.lib, n + "_MIN")), int(getattr(self.lib, n + "_MAX"))
+
+    def bits(self, q_class: str) -> int:
+        """Fractional bits of a Q class ('POS', 'COV', ...) in this configuration."""
+        return int(self.cfg["q"]["GLOBAL_Q" if q_class == "GLOBAL" else "Q_" + q_class])
+
+
+_LOADED: dict[tuple[str, str], Firmware] = {}
+
+
+def load(pairs: list[str] | None = None, variant: str = "host") -> Firmware:
+    """Build (through make, if stale) and import the binding of a configuration."""
+    if variant not in VARIANTS:
+        raise ValueError(f"variant must be one of {VARIANTS}")
+    args = list(pairs or [])
+    key = (variant, " ".join(sorted(args)))
+    if key in _LOADED:
+        return _LOADED[key]
+    env = dict(os.environ)
+    out = subprocess.run(["make", "-s", "-C", str(TOP), "binding", f"VARIANT={variant}",
+                          "print-cfg-dir", *args],
+                         check=True, capture_output=True, text=True, env=env).stdout
+    cfg_dir = Path(out.strip().splitlines()[-1])
+    name = _module_name(variant, cfg_dir.name)
+    bind_dir = cfg_dir / variant / "bind"
+    so = next(bind_dir.glob(f"{name}*.so"))
+    spec = importlib.util.spec_from_file_location(name, so)
+    assert spec and spec.loader
+    mod = importlib.util.module_from_spec(spec)
+    spec.loader.exec_module(mod)
+    fw = Firmware(ffi=mod.ffi, lib=mod.lib, cfg=json.loads((cfg_dir / "config.json").read_text()),
+                  variant=variant)
+    _LOADED[key] = fw
+    return fw
+
+
+def main(argv: list[str]) -> int:
+    ap = argparse.ArgumentParser(description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter)
+    sub = ap.add_subparsers(dest="cmd", required=True)
+    b = sub.add_parser("build")
+    b.add_argument("--variant", choices=VARIANTS, default="host")
+    b.add_argument("--cfg-dir", type=Path, required=True)
+    ns, rest = ap.parse_known_args(argv)
+    flags = [a for a in rest if a.startswith("-D")]
+    so = build(ns.variant, ns.cfg_dir, flags)
+    print(so)
+    return 0
+
+
+if __name__ == "__main__":
+    sys.exit(main(sys.argv[1:]))

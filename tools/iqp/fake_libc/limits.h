@@ -1,0 +1,1 @@
+/* fake limits.h for the binding extractor: cffi knows the standard types */

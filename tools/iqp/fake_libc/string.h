@@ -1,0 +1,1 @@
+/* fake string.h for the binding extractor: cffi knows the standard types */
