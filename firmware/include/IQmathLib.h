@@ -153,6 +153,7 @@ static inline int32_t iq_convert(int32_t a, int from, int to)
 
 /* Bounds used by the contracts below: ceil(pi * 2^q) and 2^q. */
 #define IQ_ONE(q) ((int32_t)1 << (q))
+#define IQ_ABS64(v) ((int64_t)(v) < 0 ? -(int64_t)(v) : (int64_t)(v))
 #define IQ_PI_CEIL(q) ((int32_t)((INT64_C(7244019458077122843) >> (61 - (q))) + 1))
 
 int32_t iq_div(int32_t a, int32_t b, int q)
@@ -173,7 +174,6 @@ int32_t iq_sqrt(int32_t a, int q)
     ENSURES(IMPLIES(a > 0, (int64_t)a * ((int64_t)1 << q) <= (int64_t)RESULT * ((int64_t)RESULT + 1)));
 
 /* max(|a|, |b|) <= RESULT <= |a| + |b| (before saturation at INT32_MAX). */
-#define IQ_ABS64(v) ((int64_t)(v) < 0 ? -(int64_t)(v) : (int64_t)(v))
 int32_t iq_mag(int32_t a, int32_t b)
     ENSURES(RESULT >= 0)
     ENSURES(RESULT == INT32_MAX || ((int64_t)RESULT >= IQ_ABS64(a) && (int64_t)RESULT >= IQ_ABS64(b)))
@@ -181,9 +181,15 @@ int32_t iq_mag(int32_t a, int32_t b)
 
 /* Sine and cosine of a radian angle a in Q(q_in), results in Q(q_out).  TI's _IQNsin is
  * iq_sin_q(a, N, N); the mixed form lets an IQ24 heading give IQ30 trigonometry. */
+/* |sin x| <= |x|, stated in integers with half an output LSB of rounding allowed:
+ * |s| * 2^q_in <= |a| * 2^q_out + 2^q_in. */
+#define IQ_SIN_LE_ARG(s, a, q_in, q_out)                                                     \
+    (IQ_ABS64(s) * ((int64_t)1 << (q_in)) <=                                                 \
+     IQ_ABS64(a) * ((int64_t)1 << (q_out)) + ((int64_t)1 << (q_in)))
 int32_t iq_sin_q(int32_t a, int q_in, int q_out)
     REQUIRES(1 <= q_in && q_in <= 30 && 1 <= q_out && q_out <= 30)
-    ENSURES(-IQ_ONE(q_out) <= RESULT && RESULT <= IQ_ONE(q_out));
+    ENSURES(-IQ_ONE(q_out) <= RESULT && RESULT <= IQ_ONE(q_out))
+    ENSURES(IQ_SIN_LE_ARG(RESULT, a, q_in, q_out));
 
 int32_t iq_cos_q(int32_t a, int q_in, int q_out)
     REQUIRES(1 <= q_in && q_in <= 30 && 1 <= q_out && q_out <= 30)
@@ -195,7 +201,8 @@ void iq_sincos_q(int32_t a, int q_in, int q_out, int32_t *s, int32_t *c)
     REQUIRES(VALID(s) && VALID(c))
     ASSIGNS(*s, *c)
     ENSURES(-IQ_ONE(q_out) <= *s && *s <= IQ_ONE(q_out))
-    ENSURES(-IQ_ONE(q_out) <= *c && *c <= IQ_ONE(q_out));
+    ENSURES(-IQ_ONE(q_out) <= *c && *c <= IQ_ONE(q_out))
+    ENSURES(IQ_SIN_LE_ARG(*s, a, q_in, q_out));
 
 /* Per unit: a in turns (Q(q)), only its fractional part matters. */
 int32_t iq_sin_pu(int32_t a, int q)

@@ -111,14 +111,24 @@ class Entry:
     section: str
     doc: str
     ctype: str
+    stored_angle: bool = False
     value: Any = None  # mpf, for consts
     lo: Any = None  # mpf, for ranges
     hi: Any = None
 
     @property
     def is_angle(self) -> bool:
-        """Stored-heading quantities: converted to degrees in the degree build."""
-        return self.q == "ANGLE" and self.unit == "rad"
+        """Part of the EKF's heading representation: degrees in the degree build."""
+        return self.stored_angle
+
+    @property
+    def rad_power(self) -> int:
+        """Exponent of rad in the unit ('rad' 1, 'rad^2' 2, 'm rad' 1, 'm/rad' -1)."""
+        num, _, den = self.unit.partition("/")
+        def power(part: str) -> int:
+            m = re.search(r"\brad(?:\^(\d+))?\b", part)
+            return 0 if not m else int(m.group(1) or 1)
+        return power(num) - power(den)
 
 
 def _namespace(env: dict[str, Any]) -> dict[str, Any]:
@@ -137,11 +147,15 @@ def _eval(expr: str, env: dict[str, Any]) -> Any:
     return mpmath.mpf(eval(src, ns))  # noqa: S307 - trusted project file, restricted names
 
 
-def load_entries(path: Path = RANGES_TOML) -> dict[str, Entry]:
-    """Evaluate every constant and range of ranges.toml, in file order."""
+def load_entries(cfg: "QConfig", path: Path = RANGES_TOML) -> dict[str, Entry]:
+    """Evaluate every constant and range of ranges.toml, in file order.
+
+    Expressions may use the configuration's Q formats (Q_POS, Q_COV, ...) by name, for
+    quantities that depend on the number format (the process-noise flush threshold).
+    """
     with mpmath.workdps(PREC_DPS):
         data = tomllib.loads(path.read_text())
-        env: dict[str, Any] = {}
+        env: dict[str, Any] = {k: mpmath.mpf(v) for k, v in cfg.q.items()}
         entries: dict[str, Entry] = {}
         # TOML tables keep file order within a kind; constants and ranges may refer to
         # each other, so evaluate in the order they appear in the file.
@@ -150,19 +164,28 @@ def load_entries(path: Path = RANGES_TOML) -> dict[str, Entry]:
         for kind, name in order:
             d = data[kind][name]
             e = Entry(kind=kind, name=name, unit=d["unit"], q=d["q"], section=d["section"],
-                      doc=d["doc"], ctype=d.get("ctype", "int32"))
-            if kind == "const":
-                e.value = _eval(str(d["value"]), env)
-                env[name] = e.value
-            else:
-                e.lo = _eval(str(d["min"]), env)
-                e.hi = _eval(str(d["max"]), env)
-                if e.lo > e.hi:
-                    raise ValueError(f"range {name}: min > max")
-                env[name + "_min"] = e.lo
-                env[name + "_max"] = e.hi
+                      doc=d["doc"], ctype=d.get("ctype", "int32"),
+                      stored_angle=bool(d.get("stored_angle", False)))
+            try:
+                _evaluate(e, d, env)
+            except Exception as exc:  # point at the entry, whatever went wrong
+                raise ValueError(f"ranges.toml [{kind}.{name}]: {exc}") from exc
             entries[name] = e
         return entries
+
+
+def _evaluate(e: Entry, d: dict[str, Any], env: dict[str, Any]) -> None:
+    """Evaluate one entry and add its names (NAME, or NAME_min/NAME_max) to env."""
+    if e.kind == "const":
+        e.value = _eval(str(d["value"]), env)
+        env[e.name] = e.value
+    else:
+        e.lo = _eval(str(d["min"]), env)
+        e.hi = _eval(str(d["max"]), env)
+        if e.lo > e.hi:
+            raise ValueError("min > max")
+        env[e.name + "_min"] = e.lo
+        env[e.name + "_max"] = e.hi
 
 
 # --------------------------------------------------------------------------------------
@@ -173,7 +196,9 @@ INT64_MIN, INT64_MAX = -(2**63), 2**63 - 1
 
 
 def _stored(e: Entry, x: Any, cfg: QConfig) -> Any:
-    return x * 180 / mpmath.pi if (cfg.angle_deg and e.is_angle) else x
+    if cfg.angle_deg and e.is_angle:
+        return x * (180 / mpmath.pi) ** e.rad_power
+    return x
 
 
 def to_int(e: Entry, x: Any, cfg: QConfig, mode: str) -> int:
@@ -212,7 +237,7 @@ class Resolved:
 
 
 def resolve(cfg: QConfig, entries: dict[str, Entry] | None = None) -> Resolved:
-    entries = entries or load_entries()
+    entries = entries or load_entries(cfg)
     ints: dict[str, int] = {}
     problems: list[str] = []
     for e in entries.values():

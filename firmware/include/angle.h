@@ -1,0 +1,60 @@
+/*
+ * angle.h - heading normalisation and the innovation wrap (10.4).
+ *
+ * The heading is stored as an angle_t in Q_ANGLE: radians by default, degrees in the
+ * thesis's variant (ANGLE_UNIT_DEG=1, kept to expose its overflow).  A full turn is the
+ * integer ANGLE_TURN = 2 * K_ANGLE_HALF, so both functions below are exact congruences in
+ * integer terms: no rounding, whatever the input.
+ *
+ *   angle_normalize(t)   the representative of t in [0, ANGLE_TURN)        (10.4, end)
+ *   angle_add(t, d)      angle_normalize(t + d), the sum formed in 64 bits
+ *   angle_diff(z, t)     the shortest signed difference z - t, in
+ *                        [-ANGLE_HALF, ANGLE_HALF)                          (10.4, start)
+ */
+#ifndef IQP_ANGLE_H
+#define IQP_ANGLE_H
+
+#include <stdint.h>
+
+#include "contracts.h"
+#include "ranges.h"
+
+typedef int32_t angle_t;
+
+#define ANGLE_HALF ((int64_t)K_ANGLE_HALF)
+#define ANGLE_TURN (2 * ANGLE_HALF)
+
+/* For every int32 input: the result is in [0, turn) and differs from theta by a whole
+ * number of turns. */
+angle_t angle_normalize(int32_t theta)
+    ENSURES(0 <= RESULT && RESULT < ANGLE_TURN)
+    ENSURES(((int64_t)RESULT - (int64_t)theta) % ANGLE_TURN == 0);
+
+/* theta + delta, normalised; the sum is formed in 64 bits, so any inputs are fine. */
+angle_t angle_add(int32_t theta, int32_t delta)
+    ENSURES(0 <= RESULT && RESULT < ANGLE_TURN)
+    ENSURES(((int64_t)RESULT - (int64_t)theta - (int64_t)delta) % ANGLE_TURN == 0);
+
+/* For every pair of int32 inputs: the result is in [-half, half) and differs from z - theta
+ * by a whole number of turns, so it is the shortest signed difference. */
+int32_t angle_diff(int32_t z, int32_t theta)
+    ENSURES(-ANGLE_HALF <= RESULT && RESULT < ANGLE_HALF)
+    ENSURES(((int64_t)z - (int64_t)theta - (int64_t)RESULT) % ANGLE_TURN == 0);
+
+/* A heading word in tenths of a degree (0..3599, 7.2.4, 7.2.5.1) as a normalised angle_t,
+ * rounded to nearest. */
+angle_t angle_from_decideg(uint16_t raw)
+    REQUIRES(raw <= K_ANGLE_RAW_MAX)
+    ENSURES(IN_RANGE(THETA, RESULT) && RESULT < ANGLE_TURN);
+
+/* sin and cos of a stored angle, in Q_TRIG (converts degrees first in the degree build). */
+void angle_sincos(angle_t theta, int32_t *s, int32_t *c)
+    REQUIRES(VALID(s) && VALID(c))
+    ASSIGNS(*s, *c)
+    ENSURES(IN_RANGE(TRIG, *s) && IN_RANGE(TRIG, *c));
+
+/* A stored angle as radians in Q_ANGLE (the identity in the radian build). */
+int32_t angle_to_rad(angle_t theta)
+    REQUIRES(IMPLIES(ANGLE_UNIT_DEG, IN_RANGE(THETA, theta)));
+
+#endif /* IQP_ANGLE_H */

@@ -1,0 +1,167 @@
+/*
+ * ekf.h - the 3-state extended Kalman filter of ch. 10.
+ *
+ * State x = (x, y, theta) (10.5) in Q_POS, Q_POS, Q_ANGLE; the odometry increments are the
+ * control input (10.6).  Every equation is implemented in exactly one function:
+ *
+ *   (10.8)         ekf_predict_state   x' = x - dx sin th + dy cos th, y' = y + dx cos th + dy sin th,
+ *                                      th' = th + dth   (th = theta_{k-1})
+ *   (10.11)        ekf_jacobian        A13 = -dx cos th - dy sin th, A23 = -dx sin th + dy cos th
+ *   (4.8)          cov_propagate       P⁻ = A P Aᵀ  (generated straight-line code, matrix_gen.c)
+ *   (10.12-10.15)  ekf_process_noise   f_x = v_x |cos th| + v_y |sin th|, f_y = v_x |sin th| + v_y |cos th|,
+ *                                      f_th = v_th,  v_* = c_* Delta s
+ *   (10.19)        ekf_predict         Q = diag(v_max) on a collision (v_max = P_MAX)
+ *   (4.9-4.11)     ekf_correct_scalar  S = P_ii + R_i, K = P e_i / S, x += K nu, P -= K P_i.
+ *   (10.4)         ekf_correct_scalar  the heading innovation is wrapped (angle_diff) and the
+ *                                      corrected heading normalised (angle_normalize)
+ *   Table 10.1     ekf_correct_compass (H = (0 0 1)), ekf_correct_pose (H = I, local/global vision)
+ *
+ * With diagonal R the joint update of Table 10.1 equals the sequential scalar updates in
+ * x, y, theta order (the reference checks this against the joint matrix form).
+ *
+ * Process noise (10.5): the per-tick terms can be below one LSB of Q_COV, so the distance
+ * travelled is accumulated, as encoder pulses (exact), until c_x * Delta s reaches
+ * K_NOISE_FLUSH_LSB LSBs (K_NOISE_FLUSH_PULSES), and only then added to P.  Delta s is the
+ * distance travelled by both wheels, |d_l| + |d_r|; c_* are per metre of Delta s
+ * (docs/decisions.md).
+ *
+ * Additions to the thesis, each bounding a hazard that the proofs exposed:
+ *  - the pose estimate is clamped into the field plus K_FIELD_MARGIN (POSE_X, POSE_Y);
+ *  - an innovation with nu^2 > gate^2 S is rejected (EKF_REJECT_GATE); after
+ *    K_GATE_RESET_COUNT rejected global-vision fixes in a row P is re-inflated to P_MAX;
+ *  - the gain is clamped to K_MAX and each scalar correction to DX_MAX: bounds that a
+ *    positive semi-definite P never reaches (ranges.toml), so they act only on rounding;
+ *  - P is saturated into its invariant (cov.h); every saturation that acts is counted.
+ */
+#ifndef IQP_EKF_H
+#define IQP_EKF_H
+
+#include <stdint.h>
+
+#include "angle.h"
+#include "contracts.h"
+#include "cov.h"
+#include "odometry.h"
+#include "ranges.h"
+
+typedef struct {
+    int32_t x_m, y_m; /* Q_POS */
+    angle_t theta;    /* Q_ANGLE, normalised */
+} pose_t;
+
+#define POSE_OK(p)                                                                          \
+    (IN_RANGE(POSE_X, (p)->x_m) && IN_RANGE(POSE_Y, (p)->y_m) && 0 <= (p)->theta &&         \
+     (p)->theta < ANGLE_TURN)
+
+/* A latency-compensated fix (what the corrections accept). */
+#define MEAS_OK(z)                                                                          \
+    (IN_RANGE(MEAS_X, (z)->x_m) && IN_RANGE(MEAS_Y, (z)->y_m) && 0 <= (z)->theta &&         \
+     (z)->theta < ANGLE_TURN)
+
+/* Which fix a correction uses; the R of ch. 9 belongs to the sensor. */
+#define EKF_SENSOR_COMPASS 0
+#define EKF_SENSOR_LOCAL_VISION 1
+#define EKF_SENSOR_GLOBAL_VISION 2
+
+/* Results of a scalar correction. */
+#define EKF_ACCEPTED 0
+#define EKF_REJECT_GATE 1
+
+typedef struct {
+    uint32_t predictions, noise_flushes, collisions;
+    uint32_t accepted, gated, relocalisations;
+    uint32_t clipped_cov, clipped_gain, clipped_step, clamped_pose;
+} ekf_stats_t;
+
+typedef struct {
+    pose_t x;
+    cov_t p;
+    uint32_t noise_pulses_l, noise_pulses_r; /* pulses since the last noise flush (10.5) */
+    uint16_t gv_gated_run;                   /* global-vision fixes gated in a row */
+    ekf_stats_t stats;
+} ekf_t;
+
+/* The invariant of the filter between ticks (proven to be kept by every tick). */
+#define EKF_OK(f)                                                                           \
+    (POSE_OK(&(f)->x) && COV_OK(&(f)->p) &&                                                 \
+     (f)->noise_pulses_l + (f)->noise_pulses_r < (uint32_t)K_NOISE_FLUSH_PULSES &&          \
+     (f)->gv_gated_run < K_GATE_RESET_COUNT)
+
+/* Start at pose x0 with diagonal variances (Q_COV) var_pos (x and y) and var_theta. */
+void ekf_init(ekf_t *f, const pose_t *x0, int32_t var_pos, int32_t var_theta)
+    REQUIRES(VALID(f) && VALID(x0) && POSE_OK(x0))
+    REQUIRES(IN_RANGE(COV_DIAG, var_pos) && IN_RANGE(COV_DIAG, var_theta))
+    ASSIGNS(*f)
+    ENSURES(EKF_OK(f));
+
+/* (10.8) with th = theta_{k-1} given as s = sin th, c = cos th (Q_TRIG).  Writes the
+ * field-frame motion of this step (for the latency buffer) to *mx, *my; the heading change
+ * is d->dtheta. */
+void ekf_predict_state(pose_t *x, const odo_delta_t *d, int32_t s, int32_t c, int32_t *mx,
+                       int32_t *my)
+    REQUIRES(VALID(x) && VALID(d) && VALID(mx) && VALID(my) && POSE_OK(x) && ODO_STEP_OK(d))
+    REQUIRES(IN_RANGE(TRIG, s) && IN_RANGE(TRIG, c))
+    ASSIGNS(*x, *mx, *my)
+    ENSURES(POSE_OK(x) && IN_RANGE(TICK_MOTION, *mx) && IN_RANGE(TICK_MOTION, *my));
+
+/* (10.11) at th = theta_{k-1}; results in Q_TRIG (m per radian of heading). */
+void ekf_jacobian(const odo_delta_t *d, int32_t s, int32_t c, int32_t *a13, int32_t *a23)
+    REQUIRES(VALID(d) && VALID(a13) && VALID(a23) && ODO_STEP_OK(d))
+    REQUIRES(IN_RANGE(TRIG, s) && IN_RANGE(TRIG, c))
+    ASSIGNS(*a13, *a23)
+    ENSURES(IN_RANGE(JACOBIAN, *a13) && IN_RANGE(JACOBIAN, *a23));
+
+/* Delta s of the accumulated pulses, in Q_POS. */
+int32_t ekf_noise_ds(uint32_t pulses_l, uint32_t pulses_r)
+    REQUIRES(IN_RANGE(NOISE_PULSES, pulses_l) && IN_RANGE(NOISE_PULSES, pulses_r))
+    ENSURES(IN_RANGE(NOISE_DS, RESULT));
+
+/* (10.12-10.15): the diagonal of Q for a distance ds (Q_POS) at heading sin/cos s, c. */
+void ekf_process_noise(int32_t ds_m, int32_t s, int32_t c, int32_t *qx, int32_t *qy, int32_t *qt)
+    REQUIRES(IN_RANGE(NOISE_DS, ds_m) && IN_RANGE(TRIG, s) && IN_RANGE(TRIG, c))
+    REQUIRES(VALID(qx) && VALID(qy) && VALID(qt))
+    ASSIGNS(*qx, *qy, *qt)
+    ENSURES(IN_RANGE(NOISE_Q, *qx) && IN_RANGE(NOISE_Q, *qy) && IN_RANGE(NOISE_Q, *qt));
+
+/* One prediction step: state, Jacobian, A P Aᵀ, process noise or the collision branch.
+ * Writes this step's field-frame motion to *motion (for the latency buffer). */
+void ekf_predict(ekf_t *f, const odo_delta_t *d, int collision, pose_t *motion)
+    REQUIRES(VALID(f) && VALID(d) && VALID(motion) && EKF_OK(f) && ODO_STEP_OK(d))
+    ASSIGNS(*f, *motion)
+    ENSURES(EKF_OK(f))
+    ENSURES(IN_RANGE(TICK_MOTION, motion->x_m) && IN_RANGE(TICK_MOTION, motion->y_m))
+    ENSURES(IN_RANGE(ODO_DTHETA, motion->theta));
+
+/* (4.9-4.11) for one component (0 = x, 1 = y, 2 = theta) with measurement z in that
+ * component's format (an x/y fix in MEAS_X/MEAS_Y, a heading normalised) and variance r. */
+int ekf_correct_scalar(ekf_t *f, int axis, int32_t z, int32_t r)
+    REQUIRES(VALID(f) && EKF_OK(f) && 0 <= axis && axis <= 2)
+    REQUIRES(IMPLIES(axis == 0, IN_RANGE(MEAS_X, z)) && IMPLIES(axis == 1, IN_RANGE(MEAS_Y, z)))
+    REQUIRES(IMPLIES(axis == 2, 0 <= z && z < ANGLE_TURN))
+    REQUIRES(K_R_MIN <= r && r <= K_R_MAX + LAT_R_EXTRA_MAX)
+    ASSIGNS(*f)
+    ENSURES(POSE_OK(&f->x) && COV_OK(&f->p))
+    ENSURES(f->noise_pulses_l == OLD(f->noise_pulses_l) && f->noise_pulses_r == OLD(f->noise_pulses_r))
+    ENSURES(f->gv_gated_run == OLD(f->gv_gated_run))
+    ENSURES(RESULT == EKF_ACCEPTED || RESULT == EKF_REJECT_GATE);
+
+/* Table 10.1, compass: z = (theta), H = (0 0 1), R = sigma_compass^2 + r_extra. */
+int ekf_correct_compass(ekf_t *f, angle_t z, int32_t r_extra)
+    REQUIRES(VALID(f) && EKF_OK(f) && 0 <= z && z < ANGLE_TURN && IN_RANGE(LAT_R_EXTRA, r_extra))
+    ASSIGNS(*f)
+    ENSURES(EKF_OK(f))
+    ENSURES(RESULT == EKF_ACCEPTED || RESULT == EKF_REJECT_GATE);
+
+/* Table 10.1, local or global vision: z = (x, y, theta), H = I, R = diag(sigma^2) of the
+ * sensor (ch. 9) + r_extra (latency spread).  Returns a bit mask of the gated components
+ * (bit 0 x, 1 y, 2 theta). */
+int ekf_correct_pose(ekf_t *f, int sensor, const pose_t *z, const int32_t r_extra[3])
+    REQUIRES(VALID(f) && EKF_OK(f) && VALID(z) && MEAS_OK(z) && VALID_ARRAY(r_extra, 3))
+    REQUIRES(sensor == EKF_SENSOR_LOCAL_VISION || sensor == EKF_SENSOR_GLOBAL_VISION)
+    REQUIRES(IN_RANGE(LAT_R_EXTRA, r_extra[0]) && IN_RANGE(LAT_R_EXTRA, r_extra[1]) &&
+             IN_RANGE(LAT_R_EXTRA, r_extra[2]))
+    ASSIGNS(*f)
+    ENSURES(EKF_OK(f))
+    ENSURES(0 <= RESULT && RESULT <= 7);
+
+#endif /* IQP_EKF_H */

@@ -1,0 +1,213 @@
+/* ekf.c - the extended Kalman filter of ch. 10; equations and decisions in ekf.h. */
+#include "ekf.h"
+
+#include "IQmathLib.h"
+#include "fxp.h"
+#include "matrix_gen.h"
+
+void ekf_init(ekf_t *f, const pose_t *x0, int32_t var_pos, int32_t var_theta)
+{
+    ekf_stats_t zero = {0};
+    f->x = *x0;
+    f->p.xx = var_pos;
+    f->p.yy = var_pos;
+    f->p.tt = var_theta;
+    f->p.xy = 0;
+    f->p.xt = 0;
+    f->p.yt = 0;
+    f->noise_pulses_l = 0;
+    f->noise_pulses_r = 0;
+    f->gv_gated_run = 0;
+    f->stats = zero;
+}
+
+/* x into [lo, hi], counting when it acts. */
+static int32_t clamp_counted(int64_t v, int32_t lo, int32_t hi, uint32_t *count)
+{
+    if (v < lo || v > hi) {
+        *count += 1u;
+    }
+    return (int32_t)fx_clamp64(v, lo, hi);
+}
+
+void ekf_predict_state(pose_t *x, const odo_delta_t *d, int32_t s, int32_t c, int32_t *mx,
+                       int32_t *my)
+{
+    /* (10.8) simplified: cos(-(th + pi/2)) = -sin th, sin(-(th + pi/2)) = -cos th.  Each
+     * component is one 64-bit sum rounded once. */
+    int64_t sx = -(int64_t)d->dx_m * s + (int64_t)d->dy_m * c;
+    int64_t sy = (int64_t)d->dx_m * c + (int64_t)d->dy_m * s;
+    *mx = iq_narrow(fx_round_shift64(sx, Q_TRIG));
+    *my = iq_narrow(fx_round_shift64(sy, Q_TRIG));
+    /* The clamp only acts on an estimate already far outside the field (ekf.h); it is not
+     * counted here because the state prediction has no statistics of its own. */
+    x->x_m = (int32_t)fx_clamp64((int64_t)x->x_m + *mx, POSE_X_MIN, POSE_X_MAX);
+    x->y_m = (int32_t)fx_clamp64((int64_t)x->y_m + *my, POSE_Y_MIN, POSE_Y_MAX);
+    x->theta = angle_add(x->theta, d->dtheta);
+}
+
+void ekf_jacobian(const odo_delta_t *d, int32_t s, int32_t c, int32_t *a13, int32_t *a23)
+{
+    /* (10.11): Dy cos(th + pi/2) - Dx sin(th + pi/2) = -Dy sin th - Dx cos th and
+     *          Dx cos(th + pi/2) + Dy sin(th + pi/2) = -Dx sin th + Dy cos th.
+     * Q_POS * Q_TRIG -> Q_TRIG: shift by Q_POS. */
+    int64_t j13 = -(int64_t)d->dx_m * c - (int64_t)d->dy_m * s;
+    int64_t j23 = -(int64_t)d->dx_m * s + (int64_t)d->dy_m * c;
+    *a13 = iq_narrow(fx_round_shift64(j13, Q_POS));
+    *a23 = iq_narrow(fx_round_shift64(j23, Q_POS));
+#if ANGLE_UNIT_DEG
+    /* A derivative per degree of heading. */
+    *a13 = iq_rmpy(*a13, K_DEG_TO_RAD, 30);
+    *a23 = iq_rmpy(*a23, K_DEG_TO_RAD, 30);
+#endif
+}
+
+int32_t ekf_noise_ds(uint32_t pulses_l, uint32_t pulses_r)
+{
+    /* The distance per pulse is that of odometry.h.  pulses < NOISE_PULSES_MAX and
+     * ODO_M_PER_PULSE_* < 2^(Q_POS+16): the sum stays below 2^62 in every configuration whose
+     * proof passes (the proof checks the product). */
+    int64_t sum = (int64_t)pulses_l * ODO_M_PER_PULSE_L + (int64_t)pulses_r * ODO_M_PER_PULSE_R;
+    return iq_narrow(fx_round_shift64(sum, 32));
+}
+
+void ekf_process_noise(int32_t ds_m, int32_t s, int32_t c, int32_t *qx, int32_t *qy, int32_t *qt)
+{
+    /* v_* = c_* Delta s (10.12, after the table): c_* in Q(COV+20), Delta s in Q_POS. */
+    int64_t vx = fx_round_shift64((int64_t)ds_m * K_C_X, Q_POS);
+    int64_t vy = fx_round_shift64((int64_t)ds_m * K_C_Y, Q_POS);
+    int64_t vt = fx_round_shift64((int64_t)ds_m * K_C_THETA, Q_POS);
+    int64_t as = fx_abs(s), ac = fx_abs(c);
+    /* (10.13) f_x = |v_x sin(-th - pi/2)| + |v_y sin(-th - pi)| = v_x |cos th| + v_y |sin th|
+     * (10.14) f_y = |v_x cos(-th - pi/2)| + |v_y cos(-th - pi)| = v_x |sin th| + v_y |cos th|
+     * (10.15) f_th = v_th.  Q(COV+20) * Q_TRIG -> Q_COV. */
+    *qx = iq_narrow(fx_round_shift64(vx * ac + vy * as, Q_TRIG + 20));
+    *qy = iq_narrow(fx_round_shift64(vx * as + vy * ac, Q_TRIG + 20));
+    *qt = iq_narrow(fx_round_shift64(vt, 20));
+}
+
+void ekf_predict(ekf_t *f, const odo_delta_t *d, int collision, pose_t *motion)
+{
+    int32_t s, c, a13, a23, qx = 0, qy = 0, qt = 0;
+    angle_sincos(f->x.theta, &s, &c); /* theta_{k-1}: used by (10.8), (10.11), (10.13) */
+    ekf_jacobian(d, s, c, &a13, &a23);
+    ekf_predict_state(&f->x, d, s, c, &motion->x_m, &motion->y_m);
+    motion->theta = d->dtheta;
+    cov_propagate(&f->p, a13, a23);
+    f->stats.predictions++;
+    if (collision) {
+        /* (10.19): no statement about the model error is possible; take it as large as
+         * the format allows, v_max = P_MAX.  The accumulated distance is part of it. */
+        qx = qy = qt = K_P_MAX;
+        f->noise_pulses_l = 0;
+        f->noise_pulses_r = 0;
+        f->stats.collisions++;
+    } else {
+        f->noise_pulses_l += (uint32_t)fx_abs(d->dn_l);
+        f->noise_pulses_r += (uint32_t)fx_abs(d->dn_r);
+        if (f->noise_pulses_l + f->noise_pulses_r >= (uint32_t)K_NOISE_FLUSH_PULSES) {
+            ekf_process_noise(ekf_noise_ds(f->noise_pulses_l, f->noise_pulses_r), s, c, &qx, &qy, &qt);
+            f->noise_pulses_l = 0;
+            f->noise_pulses_r = 0;
+            f->stats.noise_flushes++;
+        }
+    }
+    f->stats.clipped_cov += (uint32_t)cov_add_diag(&f->p, qx, qy, qt);
+}
+
+/* The innovation of one component: z - x, wrapped for the heading (10.4). */
+static int32_t innovation(const pose_t *x, int axis, int32_t z)
+{
+    if (axis == 0) {
+        return z - x->x_m;
+    }
+    if (axis == 1) {
+        return z - x->y_m;
+    }
+    return angle_diff(z, x->theta);
+}
+
+/* Format of component `axis` of the state. */
+static int axis_q(int axis)
+{
+    return axis == 2 ? Q_ANGLE : Q_POS;
+}
+
+/* nu^2 > gate^2 S, compared exactly in 64 bits: nu^2 in Q(2 q_nu) is rescaled to Q_COV. */
+static int gated(int32_t nu, int q_nu, int32_t s_cov)
+{
+    int64_t nu2 = fx_rescale64((int64_t)nu * nu, Q_COV - 2 * q_nu);
+    return nu2 > (int64_t)K_GATE_SIGMA * K_GATE_SIGMA * s_cov;
+}
+
+/* Column `axis` of P. */
+static void cov_column(const cov_t *p, int axis, int32_t col[3])
+{
+    col[0] = axis == 0 ? p->xx : (axis == 1 ? p->xy : p->xt);
+    col[1] = axis == 0 ? p->xy : (axis == 1 ? p->yy : p->yt);
+    col[2] = axis == 0 ? p->xt : (axis == 1 ? p->yt : p->tt);
+}
+
+int ekf_correct_scalar(ekf_t *f, int axis, int32_t z, int32_t r)
+{
+    int32_t col[3], k[3], step[3];
+    int32_t nu = innovation(&f->x, axis, z);
+    int q_nu = axis_q(axis);
+    int j;
+    cov_column(&f->p, axis, col);
+    /* (4.9) with H = e_axis: S = P_ii + R_i. */
+    int32_t s_cov = col[axis] + r;
+    if (gated(nu, q_nu, s_cov)) {
+        f->stats.gated++;
+        return EKF_REJECT_GATE;
+    }
+    for (j = 0; j < 3; j++) {
+        /* (4.10) K = P Hᵀ S⁻¹ = P e_axis / S (same format above and below: Q_GAIN). */
+        int32_t kj = iq_div(col[j], s_cov, Q_GAIN);
+        k[j] = clamp_counted(kj, -K_K_MAX, K_K_MAX, &f->stats.clipped_gain);
+        /* (4.11, state) x_j += K_j nu, in component j's format. */
+        int32_t lim = j == 2 ? K_DTHETA_CORR_MAX : K_DX_MAX;
+        int64_t v = fx_rescale64((int64_t)k[j] * nu, axis_q(j) - Q_GAIN - q_nu);
+        step[j] = clamp_counted(v, -lim, lim, &f->stats.clipped_step);
+    }
+    f->x.x_m = clamp_counted((int64_t)f->x.x_m + step[0], POSE_X_MIN, POSE_X_MAX, &f->stats.clamped_pose);
+    f->x.y_m = clamp_counted((int64_t)f->x.y_m + step[1], POSE_Y_MIN, POSE_Y_MAX, &f->stats.clamped_pose);
+    /* (10.4): normalise the corrected heading to [0, 2 pi). */
+    f->x.theta = angle_add(f->x.theta, step[2]);
+    /* (4.11, covariance) P -= K (e_axisᵀ P): generated code, saturated into COV_OK. */
+    f->stats.clipped_cov += (uint32_t)(axis == 0 ? cov_update_x(&f->p, k)
+                                                 : (axis == 1 ? cov_update_y(&f->p, k)
+                                                              : cov_update_theta(&f->p, k)));
+    f->stats.accepted++;
+    return EKF_ACCEPTED;
+}
+
+int ekf_correct_compass(ekf_t *f, angle_t z, int32_t r_extra)
+{
+    return ekf_correct_scalar(f, 2, z, K_R_COMPASS + r_extra);
+}
+
+int ekf_correct_pose(ekf_t *f, int sensor, const pose_t *z, const int32_t r_extra[3])
+{
+    int gv = sensor == EKF_SENSOR_GLOBAL_VISION;
+    int32_t rx = gv ? K_R_GV_X : K_R_LV_X;
+    int32_t ry = gv ? K_R_GV_Y : K_R_LV_Y;
+    int32_t rt = gv ? K_R_GV_THETA : K_R_LV_THETA;
+    int mask = 0;
+    /* Table 10.1: H = I with diagonal R, applied as three scalar updates. */
+    mask |= ekf_correct_scalar(f, 0, z->x_m, rx + r_extra[0]) == EKF_REJECT_GATE ? 1 : 0;
+    mask |= ekf_correct_scalar(f, 1, z->y_m, ry + r_extra[1]) == EKF_REJECT_GATE ? 2 : 0;
+    mask |= ekf_correct_scalar(f, 2, z->theta, rt + r_extra[2]) == EKF_REJECT_GATE ? 4 : 0;
+    if (gv) {
+        f->gv_gated_run = mask == 7 ? (uint16_t)(f->gv_gated_run + 1) : 0;
+        if (f->gv_gated_run >= K_GATE_RESET_COUNT) {
+            /* The filter has lost the robot (it was moved, or odometry failed): forget the
+             * estimate's confidence so that the next fix is accepted. */
+            f->p.xx = f->p.yy = f->p.tt = K_P_MAX;
+            f->p.xy = f->p.xt = f->p.yt = 0;
+            f->gv_gated_run = 0;
+            f->stats.relocalisations++;
+        }
+    }
+    return mask;
+}

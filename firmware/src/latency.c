@@ -1,0 +1,80 @@
+/* latency.c - latency compensation (4.2.2, 10.6); see latency.h. */
+#include "latency.h"
+
+#include "IQmathLib.h"
+#include "fxp.h"
+
+void lat_init(lat_buf_t *b)
+{
+    uint16_t i;
+    for (i = 0; i < K_LAT_BUF_LEN; i++) {
+        b->sx[i] = 0;
+        b->sy[i] = 0;
+        b->st[i] = 0;
+    }
+    b->head = 0;
+    b->fill = 1; /* the zero sums at start-up are the first entry */
+}
+
+void lat_push(lat_buf_t *b, const pose_t *motion)
+{
+    uint16_t next = (uint16_t)(b->head + 1u == K_LAT_BUF_LEN ? 0u : b->head + 1u);
+    /* Modulo 2^32: converting a negative int32 to uint32 is defined (adds 2^32). */
+    b->sx[next] = b->sx[b->head] + (uint32_t)motion->x_m;
+    b->sy[next] = b->sy[b->head] + (uint32_t)motion->y_m;
+    b->st[next] = b->st[b->head] + (uint32_t)motion->theta;
+    b->head = next;
+    if (b->fill < K_LAT_BUF_LEN) {
+        b->fill++;
+    }
+}
+
+/* A difference of two sums as the signed value it is (|value| < 2^31 by the ranges),
+ * without the implementation-defined uint32 -> int32 conversion. */
+static int32_t wrapped_diff(uint32_t a, uint32_t b)
+{
+    uint32_t d = a - b;
+    return d >= UINT32_C(0x80000000) ? -(int32_t)(~d) - 1 : (int32_t)d;
+}
+
+/* Index of the entry `ticks` ticks before the newest (clipped to the oldest). */
+static uint16_t back(const lat_buf_t *b, uint16_t ticks)
+{
+    uint16_t n = ticks < b->fill ? ticks : (uint16_t)(b->fill - 1u);
+    return (uint16_t)(b->head >= n ? b->head - n : b->head + K_LAT_BUF_LEN - n);
+}
+
+/* Motion between the entries `older` and `newer` ticks back (older >= newer). */
+static void motion_between(const lat_buf_t *b, uint16_t older, uint16_t newer, pose_t *m)
+{
+    uint16_t i = back(b, older), j = back(b, newer);
+    m->x_m = wrapped_diff(b->sx[j], b->sx[i]);
+    m->y_m = wrapped_diff(b->sy[j], b->sy[i]);
+    m->theta = wrapped_diff(b->st[j], b->st[i]);
+}
+
+void lat_motion(const lat_buf_t *b, uint16_t ticks, pose_t *m)
+{
+    motion_between(b, ticks, 0, m);
+}
+
+/* ((a / 2)^2) in Q_COV for a displacement a in Q(q). */
+static int32_t half_squared(int32_t a, int q)
+{
+    return fx_mul(a, q + 1, a, q + 1, Q_COV);
+}
+
+void lat_compensate(const lat_buf_t *b, uint16_t latency_ms, uint16_t jitter_ms,
+                    const pose_t *z, pose_t *z_now, int32_t r_extra[3])
+{
+    pose_t m, spread;
+    /* One tick per millisecond (7.2.1). */
+    lat_motion(b, latency_ms, &m);
+    z_now->x_m = z->x_m + m.x_m;
+    z_now->y_m = z->y_m + m.y_m;
+    z_now->theta = angle_add(z->theta, m.theta);
+    motion_between(b, (uint16_t)(latency_ms + jitter_ms), (uint16_t)(latency_ms - jitter_ms), &spread);
+    r_extra[0] = half_squared(spread.x_m, Q_POS);
+    r_extra[1] = half_squared(spread.y_m, Q_POS);
+    r_extra[2] = half_squared(spread.theta, Q_ANGLE);
+}
