@@ -3,6 +3,8 @@
 # Warnings are errors.  -mgeneral-regs-only makes any floating-point operation in the
 # firmware a compile error on x86-64 (the firmware proper uses no floating point).
 
+# V=1 shows every command.
+V_CMD := $(if $(filter 1,$(V)),,@)
 FW_SRC_DIR := $(TOP)/firmware/src
 FW_INC_DIR := $(TOP)/firmware/include
 FW_SRCS := $(sort $(wildcard $(FW_SRC_DIR)/*.c))
@@ -24,12 +26,13 @@ $(1)_DIR := $$(CFG_DIR)/$(1)
 $(1)_OBJS := $$(patsubst $$(FW_SRC_DIR)/%.c,$$($(1)_DIR)/obj/%.o,$$(FW_SRCS))
 $$($(1)_DIR)/obj/%.o: $$(FW_SRC_DIR)/%.c $$(FW_HDRS) $$(CFG_HDR)
 	@mkdir -p $$(dir $$@)
-	$$(CC) $$(HOST_CFLAGS) $(2) $$(FW_CPPFLAGS) -c $$< -o $$@
+	@echo "  CC [$(1)] $$(notdir $$<)"
+	$$(V_CMD)$$(CC) $$(HOST_CFLAGS) $(2) $$(FW_CPPFLAGS) -c $$< -o $$@
 $$($(1)_DIR)/libfirmware.a: $$($(1)_OBJS)
 	@rm -f $$@
-	ar rcs $$@ $$^
+	$$(V_CMD)ar rcs $$@ $$^
 $$($(1)_DIR)/libfirmware.so: $$($(1)_OBJS)
-	$$(CC) -shared $(3) -o $$@ $$^
+	$$(V_CMD)$$(CC) -shared $(3) -o $$@ $$^
 endef
 
 SAN_FLAGS := -fsanitize=address,undefined -fno-sanitize-recover=all -fno-omit-frame-pointer
@@ -49,7 +52,8 @@ $(TOP)/build/host: $(HOST_LIB_A) $(HOST_LIB_SO)
 # compiler when it is built.
 define fw_binding
 $$($(1)_DIR)/bind/.built: $$($(1)_DIR)/libfirmware.a $$(TOP)/tools/iqp/binding.py $$(FW_HDRS) | $$(PY)
-	$$(PY) -m iqp.binding build --variant $(1) --cfg-dir $$(CFG_DIR) $$(CFG_FLAGS)
+	@echo "  BIND [$(1)] $$(CFG_NAME)"
+	$$(V_CMD)$$(PY) -m iqp.binding build --variant $(1) --cfg-dir $$(CFG_DIR) $$(CFG_FLAGS) >/dev/null
 	@touch $$@
 endef
 $(eval $(call fw_binding,host))

@@ -41,6 +41,20 @@ int32_t angle_diff(int32_t z, int32_t theta)
     ENSURES(-ANGLE_HALF <= RESULT && RESULT < ANGLE_HALF)
     ENSURES(((int64_t)z - (int64_t)theta - (int64_t)RESULT) % ANGLE_TURN == 0);
 
+/* The planner's angles are radians in Q_ANGLE in every build: */
+#define RAD_HALF ((int64_t)K_PI_RAD)
+#define RAD_TURN (2 * RAD_HALF)
+
+/* The shortest signed difference a - b of two radian angles, in [-pi, pi). */
+int32_t rad_diff(int32_t a, int32_t b)
+    ENSURES(-RAD_HALF <= RESULT && RESULT < RAD_HALF)
+    ENSURES(((int64_t)a - (int64_t)b - (int64_t)RESULT) % RAD_TURN == 0);
+
+/* A radian angle normalised to [0, 2 pi). */
+int32_t rad_normalize(int32_t a)
+    ENSURES(0 <= RESULT && RESULT < RAD_TURN)
+    ENSURES(((int64_t)RESULT - (int64_t)a) % RAD_TURN == 0);
+
 /* A heading word in tenths of a degree (0..3599, 7.2.4, 7.2.5.1) as a normalised angle_t,
  * rounded to nearest. */
 angle_t angle_from_decideg(uint16_t raw)

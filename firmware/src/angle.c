@@ -4,30 +4,46 @@
 #include "IQmathLib.h"
 #include "fxp.h"
 
-/* t mod ANGLE_TURN in [0, ANGLE_TURN), computed in 64 bits: C99's % truncates towards
- * zero, so a negative remainder is moved up by one turn. */
-static int64_t mod_turn(int64_t t)
+/* t mod turn in [0, turn), in 64 bits: C99's % truncates towards zero, so a negative
+ * remainder is moved up by one turn. */
+static int64_t mod_turn(int64_t t, int64_t turn)
 {
-    int64_t r = t % ANGLE_TURN;
-    return r < 0 ? r + ANGLE_TURN : r;
+    int64_t r = t % turn;
+    return r < 0 ? r + turn : r;
+}
+
+/* The representative of d in [-half, half) modulo 2 half. */
+static int64_t wrap_signed(int64_t d, int64_t half)
+{
+    int64_t r = mod_turn(d, 2 * half);
+    return r >= half ? r - 2 * half : r;
 }
 
 angle_t angle_normalize(int32_t theta)
 {
     /* The result is below ANGLE_TURN; it fits angle_t only if the turn does (it does not
      * for degrees in IQ24: the proof of the degree build fails here, as it should). */
-    return iq_narrow(mod_turn(theta));
+    return iq_narrow(mod_turn(theta, ANGLE_TURN));
 }
 
 angle_t angle_add(int32_t theta, int32_t delta)
 {
-    return iq_narrow(mod_turn((int64_t)theta + (int64_t)delta));
+    return iq_narrow(mod_turn((int64_t)theta + (int64_t)delta, ANGLE_TURN));
 }
 
 int32_t angle_diff(int32_t z, int32_t theta)
 {
-    int64_t d = mod_turn((int64_t)z - (int64_t)theta);
-    return iq_narrow(d >= ANGLE_HALF ? d - ANGLE_TURN : d);
+    return iq_narrow(wrap_signed((int64_t)z - (int64_t)theta, ANGLE_HALF));
+}
+
+int32_t rad_diff(int32_t a, int32_t b)
+{
+    return iq_narrow(wrap_signed((int64_t)a - (int64_t)b, RAD_HALF));
+}
+
+int32_t rad_normalize(int32_t a)
+{
+    return iq_narrow(mod_turn(a, RAD_TURN));
 }
 
 angle_t angle_from_decideg(uint16_t raw)
