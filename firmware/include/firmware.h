@@ -7,5 +7,18 @@
 
 #include "IQmathLib.h"
 #include "ranges.h"
+#include "fxp.h"
+#include "angle.h"
+#include "odometry.h"
+#include "cov.h"
+#include "matrix_gen.h"
+#include "ekf.h"
+#include "latency.h"
+#include "sensors.h"
+#include "drive.h"
+#include "hal.h"
+#include "hal_host.h"
+#include "radio.h"
+#include "vfh.h"
 
 #endif /* IQP_FIRMWARE_H */

@@ -14,7 +14,8 @@
  *   straight-segment model (3.2, default):   dy = d cos(dtheta),  dx = d sin(dtheta)
  *   arc model (3.1, ODO_MODEL_ARC=1):        dy = d sin(dtheta)/dtheta,
  *                                            dx = d (1 - cos(dtheta))/dtheta
- * with d = (d_l + d_r)/2 and d_l, d_r = pulses / (pulses per mm).  The arc model's r =
+ * with d = (d_l + d_r)/2 and d_l, d_r = pulses / (pulses per mm).  d_l, d_r, d and dtheta
+ * are each computed from the pulse counts and rounded once (0.5 LSB), not from each other.  The arc model's r =
  * d/dtheta is singular at dtheta = 0, so it is evaluated by its series, exact to far below
  * one LSB for |dtheta| <= ODO_DTHETA_MAX.
  */
@@ -34,15 +35,19 @@
 #define ODO_PARAMS_NOMINAL 0 /* 1: the uncalibrated parameters of 9.1 */
 #endif
 
-/* The parameters in use (ranges.toml): distance per pulse in Q(POS+32), 1/a in Q_ANGLE. */
+/* The parameters in use (ranges.toml): distance and heading change per pulse, both at 32
+ * extra fractional bits, so that every increment is computed from the pulse counts with a
+ * single rounding. */
 #if ODO_PARAMS_NOMINAL
 #define ODO_M_PER_PULSE_L K_M_PER_PULSE_NOM
 #define ODO_M_PER_PULSE_R K_M_PER_PULSE_NOM
-#define ODO_DTHETA_PER_M K_DTHETA_PER_M_NOM
+#define ODO_RAD_PER_PULSE_L K_RAD_PER_PULSE_NOM
+#define ODO_RAD_PER_PULSE_R K_RAD_PER_PULSE_NOM
 #else
 #define ODO_M_PER_PULSE_L K_M_PER_PULSE_LEFT_CAL
 #define ODO_M_PER_PULSE_R K_M_PER_PULSE_RIGHT_CAL
-#define ODO_DTHETA_PER_M K_DTHETA_PER_M_CAL
+#define ODO_RAD_PER_PULSE_L K_RAD_PER_PULSE_LEFT_CAL
+#define ODO_RAD_PER_PULSE_R K_RAD_PER_PULSE_RIGHT_CAL
 #endif
 
 /* Reason codes of odo_encoder_delta(). */
@@ -93,26 +98,24 @@ int32_t odo_wheel_distance(int16_t dn, int wheel)
     REQUIRES(IN_RANGE(ENC_DELTA, dn) && (wheel == 0 || wheel == 1))
     ENSURES(IN_RANGE(WHEEL_STEP, RESULT));
 
-/* Increments of one tick from the two wheel distances: (3.2) or (3.1). */
-void odo_step(int32_t dl_m, int32_t dr_m, odo_delta_t *out)
-    REQUIRES(IN_RANGE(WHEEL_STEP, dl_m) && IN_RANGE(WHEEL_STEP, dr_m) && VALID(out))
-    ASSIGNS(out->dl_m, out->dr_m, out->dx_m, out->dy_m, out->dtheta, out->ds_m)
-    ENSURES(IN_RANGE(ODO_LATERAL, out->dx_m) && IN_RANGE(ODO_FORWARD, out->dy_m))
-    ENSURES(IN_RANGE(ODO_DTHETA, out->dtheta) && IN_RANGE(ODO_DS, out->ds_m))
-    ENSURES(out->dl_m == dl_m && out->dr_m == dr_m);
+#define ODO_PULSES_OK(l, r) (IN_RANGE(ENC_DELTA, l) && IN_RANGE(ENC_DELTA, r))
+
+/* Increments of one tick from the validated pulse changes: (3.2) or (3.1). */
+void odo_step(int16_t dn_l, int16_t dn_r, odo_delta_t *out)
+    REQUIRES(ODO_PULSES_OK(dn_l, dn_r) && VALID(out))
+    ASSIGNS(*out)
+    ENSURES(ODO_STEP_OK(out) && out->dn_l == dn_l && out->dn_r == dn_r);
 
 /* Both models, for tests and benchmarks; odo_step() uses the configured one. */
-void odo_step_segment(int32_t dl_m, int32_t dr_m, odo_delta_t *out)
-    REQUIRES(IN_RANGE(WHEEL_STEP, dl_m) && IN_RANGE(WHEEL_STEP, dr_m) && VALID(out))
-    ASSIGNS(out->dl_m, out->dr_m, out->dx_m, out->dy_m, out->dtheta, out->ds_m)
-    ENSURES(IN_RANGE(ODO_LATERAL, out->dx_m) && IN_RANGE(ODO_FORWARD, out->dy_m))
-    ENSURES(IN_RANGE(ODO_DTHETA, out->dtheta) && IN_RANGE(ODO_DS, out->ds_m));
+void odo_step_segment(int16_t dn_l, int16_t dn_r, odo_delta_t *out)
+    REQUIRES(ODO_PULSES_OK(dn_l, dn_r) && VALID(out))
+    ASSIGNS(*out)
+    ENSURES(ODO_STEP_OK(out) && out->dn_l == dn_l && out->dn_r == dn_r);
 
-void odo_step_arc(int32_t dl_m, int32_t dr_m, odo_delta_t *out)
-    REQUIRES(IN_RANGE(WHEEL_STEP, dl_m) && IN_RANGE(WHEEL_STEP, dr_m) && VALID(out))
-    ASSIGNS(out->dl_m, out->dr_m, out->dx_m, out->dy_m, out->dtheta, out->ds_m)
-    ENSURES(IN_RANGE(ODO_LATERAL, out->dx_m) && IN_RANGE(ODO_FORWARD, out->dy_m))
-    ENSURES(IN_RANGE(ODO_DTHETA, out->dtheta) && IN_RANGE(ODO_DS, out->ds_m));
+void odo_step_arc(int16_t dn_l, int16_t dn_r, odo_delta_t *out)
+    REQUIRES(ODO_PULSES_OK(dn_l, dn_r) && VALID(out))
+    ASSIGNS(*out)
+    ENSURES(ODO_STEP_OK(out) && out->dn_l == dn_l && out->dn_r == dn_r);
 
 /* Everything of one tick from the raw counters: validation, distances, increments. */
 int odo_update(odo_enc_t *e, uint16_t raw_l, uint16_t raw_r, odo_delta_t *out)

@@ -61,66 +61,80 @@ int32_t odo_wheel_distance(int16_t dn, int wheel)
     return iq_narrow(fx_round_shift64((int64_t)dn * k, 32));
 }
 
-/* (d_r - d_l) / a, in Q_ANGLE (3.2.1, with the sign convention of odometry.h). */
-static angle_t heading_change(int32_t dl_m, int32_t dr_m)
+/* (d_r - d_l) / a in Q_ANGLE (3.2.1, sign convention of odometry.h), from the pulses:
+ * |dn| <= 2^8 and ODO_RAD_PER_PULSE_* < 2^(Q_ANGLE+20), so each product is below
+ * 2^(Q_ANGLE+28) <= 2^58. */
+static angle_t heading_change(int16_t dn_l, int16_t dn_r)
 {
-    /* |d_r - d_l| < 2^(Q_POS-6) and DTHETA_PER_M < 2^(Q_ANGLE+4): product < 2^58. */
-    return iq_narrow(fx_round_shift64(((int64_t)dr_m - dl_m) * ODO_DTHETA_PER_M, Q_POS));
+    int64_t v = (int64_t)dn_r * ODO_RAD_PER_PULSE_R - (int64_t)dn_l * ODO_RAD_PER_PULSE_L;
+    return iq_narrow(fx_round_shift64(v, 32));
 }
 
-static void common_part(int32_t dl_m, int32_t dr_m, odo_delta_t *out)
+/* d = (d_l + d_r) / 2 in Q_POS, from the pulses (one rounding). */
+static int32_t centre_distance(int16_t dn_l, int16_t dn_r)
 {
-    out->dl_m = dl_m;
-    out->dr_m = dr_m;
-    out->dtheta = heading_change(dl_m, dr_m);
-    out->ds_m = fx_abs(dl_m) + fx_abs(dr_m);
+    int64_t v = (int64_t)dn_l * ODO_M_PER_PULSE_L + (int64_t)dn_r * ODO_M_PER_PULSE_R;
+    return iq_narrow(fx_round_shift64(v, 33));
 }
 
-/* d = (d_l + d_r) / 2, rounded. */
-static int32_t centre_distance(int32_t dl_m, int32_t dr_m)
+static void common_part(int16_t dn_l, int16_t dn_r, odo_delta_t *out)
 {
-    return iq_narrow(fx_round_shift64((int64_t)dl_m + dr_m, 1));
+    out->dn_l = dn_l;
+    out->dn_r = dn_r;
+    out->dl_m = odo_wheel_distance(dn_l, 0);
+    out->dr_m = odo_wheel_distance(dn_r, 1);
+    out->dtheta = heading_change(dn_l, dn_r);
+    out->ds_m = fx_abs(out->dl_m) + fx_abs(out->dr_m);
 }
 
-void odo_step_segment(int32_t dl_m, int32_t dr_m, odo_delta_t *out)
+void odo_step_segment(int16_t dn_l, int16_t dn_r, odo_delta_t *out)
 {
-    int32_t s, c, d = centre_distance(dl_m, dr_m);
-    common_part(dl_m, dr_m, out);
+    int32_t s, c, d = centre_distance(dn_l, dn_r);
+    common_part(dn_l, dn_r, out);
     /* (3.2): turn by dtheta, then drive d: forward d cos(dtheta), left d sin(dtheta). */
     angle_sincos(out->dtheta, &s, &c);
     out->dy_m = fx_mul(d, Q_POS, c, Q_TRIG, Q_POS);
     out->dx_m = fx_mul(d, Q_POS, s, Q_TRIG, Q_POS);
 }
 
-void odo_step_arc(int32_t dl_m, int32_t dr_m, odo_delta_t *out)
+/* One Horner step of a series in u^2: c - u2 * rest, all in Q_TRIG. */
+static int32_t horner(int32_t c, int32_t u2, int32_t rest)
 {
-    int32_t d = centre_distance(dl_m, dr_m);
-    int32_t u, u2, sinc, vers;
-    common_part(dl_m, dr_m, out);
-    /* (3.1): the centre moves on an arc of radius r = d/u through the angle u:
-     *   forward r sin u = d (1 - u^2/6 + u^4/120),
-     *   left    r (1 - cos u) = d (u/2 - u^3/24 + u^5/720).
-     * For |u| <= 0.12 rad the first omitted terms are below 6e-10 of d. */
-    u = fx_convert(angle_to_rad(out->dtheta), Q_ANGLE, Q_TRIG);
-    u2 = fx_mul(u, Q_TRIG, u, Q_TRIG, Q_TRIG);
-    sinc = IQ_ONE(Q_TRIG) - fx_mul(u2, Q_TRIG, IQ_ONE(Q_TRIG) / 6 - fx_mul(u2, Q_TRIG, IQ_ONE(Q_TRIG) / 120, Q_TRIG, Q_TRIG), Q_TRIG, Q_TRIG);
-    vers = fx_mul(u, Q_TRIG, IQ_ONE(Q_TRIG) / 2 - fx_mul(u2, Q_TRIG, IQ_ONE(Q_TRIG) / 24 - fx_mul(u2, Q_TRIG, IQ_ONE(Q_TRIG) / 720, Q_TRIG, Q_TRIG), Q_TRIG, Q_TRIG), Q_TRIG, Q_TRIG);
-    out->dy_m = fx_mul(d, Q_POS, sinc, Q_TRIG, Q_POS);
-    out->dx_m = fx_mul(d, Q_POS, vers, Q_TRIG, Q_POS);
+    return c - fx_mul(u2, Q_TRIG, rest, Q_TRIG, Q_TRIG);
 }
 
-void odo_step(int32_t dl_m, int32_t dr_m, odo_delta_t *out)
+void odo_step_arc(int16_t dn_l, int16_t dn_r, odo_delta_t *out)
+{
+    int32_t d = centre_distance(dn_l, dn_r);
+    int32_t u, u2, sinc, vers_u;
+    common_part(dn_l, dn_r, out);
+    /* (3.1): the centre moves on an arc of radius r = d/u through the angle u:
+     *   forward r sin u       = d (1 - u^2/6 + u^4/120),
+     *   left    r (1 - cos u) = d u (1/2 - u^2/24 + u^4/720).
+     * For |u| <= ODO_DTHETA_MAX (0.12 rad) the first omitted terms are below 6e-10 d. */
+    u = fx_convert(angle_to_rad(out->dtheta), Q_ANGLE, Q_TRIG);
+    u2 = fx_mul(u, Q_TRIG, u, Q_TRIG, Q_TRIG);
+    sinc = horner(IQ_ONE(Q_TRIG), u2, horner(IQ_ONE(Q_TRIG) / 6, u2, IQ_ONE(Q_TRIG) / 120));
+    vers_u = horner(IQ_ONE(Q_TRIG) / 2, u2, horner(IQ_ONE(Q_TRIG) / 24, u2, IQ_ONE(Q_TRIG) / 720));
+    out->dy_m = fx_mul(d, Q_POS, sinc, Q_TRIG, Q_POS);
+    /* u (1/2 - ...) is (1 - cos u)/u: at most 0.06, so it keeps Q_TRIG's precision and the
+     * left increment is rounded once. */
+    out->dx_m = fx_mul(d, Q_POS, fx_mul(u, Q_TRIG, vers_u, Q_TRIG, Q_TRIG), Q_TRIG, Q_POS);
+}
+
+void odo_step(int16_t dn_l, int16_t dn_r, odo_delta_t *out)
 {
 #if ODO_MODEL_ARC
-    odo_step_arc(dl_m, dr_m, out);
+    odo_step_arc(dn_l, dn_r, out);
 #else
-    odo_step_segment(dl_m, dr_m, out);
+    odo_step_segment(dn_l, dn_r, out);
 #endif
 }
 
 int odo_update(odo_enc_t *e, uint16_t raw_l, uint16_t raw_r, odo_delta_t *out)
 {
-    int rc = odo_encoder_delta(e, raw_l, raw_r, &out->dn_l, &out->dn_r);
-    odo_step(odo_wheel_distance(out->dn_l, 0), odo_wheel_distance(out->dn_r, 1), out);
+    int16_t dn_l, dn_r;
+    int rc = odo_encoder_delta(e, raw_l, raw_r, &dn_l, &dn_r);
+    odo_step(dn_l, dn_r, out);
     return rc;
 }

@@ -37,12 +37,13 @@ FAKE_LIBC = Path(__file__).resolve().parent / "fake_libc"
 VARIANTS = ("host", "checked", "san")
 
 # Types cffi knows natively; pycparser only needs their names.
-_FAKE_TYPEDEFS = "".join(
-    f"typedef int {t};\n" for t in (
-        "int8_t", "int16_t", "int32_t", "int64_t", "uint8_t", "uint16_t", "uint32_t",
-        "uint64_t", "size_t", "intptr_t", "uintptr_t"))
-_EXPORT_MACRO = re.compile(r"^(K_\w+|\w+_MIN|\w+_MAX|[A-Z][A-Z0-9_]*_(?:LEN|COUNT|BITS|BYTES|"
-                           r"SECTORS|MAX_OBS|MASK|FLAG_\w+|REASON_\w+|N))$")
+_NATIVE_TYPES = ("int8_t", "int16_t", "int32_t", "int64_t", "uint8_t", "uint16_t", "uint32_t",
+                 "uint64_t", "size_t", "intptr_t", "uintptr_t")
+_FAKE_TYPEDEFS = "".join(f"typedef int {t};\n" for t in _NATIVE_TYPES)
+# "#define NAME value" (object-like: whitespace, not "(", after the name).
+_OBJECT_MACRO = re.compile(r"^#\s*define\s+([A-Z][A-Z0-9_]*)[ \t]+\S", flags=re.M)
+# Object-like macros that are not integer constants.
+_NOT_EXPORTED = {"RESULT"}
 
 
 def _module_name(variant: str, cfg_name: str) -> str:
@@ -66,7 +67,7 @@ def extract_cdef(flags: list[str], cfg_inc: Path) -> str:
     gen = c_generator.CGenerator()
     out: list[str] = []
     for node in ast.ext:
-        if isinstance(node, c_ast.Typedef) and node.name in _FAKE_TYPEDEFS.split():
+        if isinstance(node, c_ast.Typedef) and node.name in _NATIVE_TYPES:
             continue
         if isinstance(node, c_ast.FuncDef):
             node = node.decl  # an inline definition becomes a declaration
@@ -74,10 +75,14 @@ def extract_cdef(flags: list[str], cfg_inc: Path) -> str:
             node.storage = [s for s in node.storage if s not in ("static", "extern")]
             node.funcspec = [f for f in node.funcspec if f != "inline"]
         out.append(gen.visit(node) + ";")
-    # Integer constants: the K_* / *_MIN / *_MAX of ranges.h and the modules' sizes/codes.
+    # Integer constants: every object-like macro the firmware's own headers (and the
+    # generated ranges.h) define with a value, as far as it is defined in this build.
     macros = _preprocess(flags, cfg_inc, ["-dM"])
-    names = sorted({m.group(1) for m in re.finditer(r"^#define (\w+) \S", macros, flags=re.M)
-                    if _EXPORT_MACRO.match(m.group(1))})
+    defined = {m.group(1) for m in re.finditer(r"^#define (\w+) \S", macros, flags=re.M)}
+    ours: set[str] = set()
+    for h in [*FW_INC.glob("*.h"), cfg_inc / "ranges.h"]:
+        ours |= {m.group(1) for m in _OBJECT_MACRO.finditer(h.read_text())}
+    names = sorted(n for n in ours & defined if not n.endswith("_H") and n not in _NOT_EXPORTED)
     out += [f"#define {n} ..." for n in names]
     return "\n".join(out) + "\n"
 

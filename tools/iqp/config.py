@@ -220,6 +220,16 @@ def to_int(e: Entry, x: Any, cfg: QConfig, mode: str) -> int:
         raise ValueError(mode)
 
 
+def from_int(e: Entry, v: int, cfg: QConfig) -> Any:
+    """The physical value (SI units, radians) that integer v of entry e stands for."""
+    with mpmath.workdps(PREC_DPS):
+        bits = cfg.bits(e.q)
+        x = mpmath.mpf(v) if bits is None else mpmath.mpf(v) / mpmath.mpf(2) ** bits
+        if cfg.angle_deg and e.is_angle:
+            x = x * (mpmath.pi / 180) ** e.rad_power
+        return x
+
+
 @dataclasses.dataclass
 class Resolved:
     """The integer view of ranges.toml for one configuration."""

@@ -1,0 +1,227 @@
+"""The EKF of ch. 10 in exact arithmetic, written from the equations (not from the C).
+
+State over a batch of B trajectories: x, y, th of shape (B,), P of shape (B, 3, 3).  The
+firmware's documented additions to the thesis (pose clamp, innovation gate with
+relocalisation, gain and step clamps, saturation of P into [0, P_MAX] / [-P_MAX, P_MAX]) are
+part of the algorithm and appear here as what they are, in real numbers.
+
+Every discrete decision (collision, noise flush, gate) is returned with its margin, the
+distance from the decision boundary, so a differential runner can tell a real disagreement
+from one that rounding may cause; `follow` lets the reference take the firmware's decision
+where the margin is within that runner's epsilon.
+"""
+from __future__ import annotations
+
+import dataclasses
+from typing import Any
+
+import numpy as np
+
+from . import angles
+from .backend import Array, Backend
+from .odometry import Increment
+from .params import Params
+
+
+@dataclasses.dataclass
+class State:
+    x: Array
+    y: Array
+    th: Array
+    P: Array               # (B, 3, 3), symmetric
+    pulses_l: np.ndarray   # (B,) int: pulses since the last noise flush (exact integers)
+    pulses_r: np.ndarray
+    gv_gated_run: np.ndarray  # (B,) int
+
+    def copy(self) -> "State":
+        return State(self.x.copy(), self.y.copy(), self.th.copy(), self.P.copy(),
+                     self.pulses_l.copy(), self.pulses_r.copy(), self.gv_gated_run.copy())
+
+    @property
+    def batch(self) -> int:
+        return int(self.x.shape[0])
+
+
+def init(x0: Any, y0: Any, th0: Any, var_pos: Any, var_th: Any, b: Backend, batch: int = 1) -> State:
+    ones = b.arr(np.ones(batch))
+    P = np.zeros((batch, 3, 3), dtype=b.dtype)
+    P = b.arr(P) if b.dtype is object else P
+    P[:, 0, 0] = ones * b.const(var_pos)
+    P[:, 1, 1] = ones * b.const(var_pos)
+    P[:, 2, 2] = ones * b.const(var_th)
+    z = np.zeros(batch, dtype=np.int64)
+    return State(ones * b.const(x0), ones * b.const(y0), angles.normalize(ones * b.const(th0), b),
+                 P, z.copy(), z.copy(), z.copy())
+
+
+def _zeros33(batch: int, b: Backend) -> Array:
+    P = np.zeros((batch, 3, 3), dtype=b.dtype)
+    return b.arr(P) if b.dtype is object else P
+
+
+def saturate(P: Array, p: Params, b: Backend) -> Array:
+    """The invariant of cov.h: 0 <= P_ii <= P_MAX, |P_ij| <= P_MAX."""
+    pmax = b.const(p.v("p_max"))
+    out = b.clip(P, -pmax, pmax)
+    for i in range(3):
+        out[:, i, i] = b.clip(P[:, i, i], b.const(0), pmax)
+    return out
+
+
+def clamp_pose(x: Array, y: Array, p: Params, b: Backend) -> tuple[Array, Array]:
+    (xlo, xhi), (ylo, yhi) = p.rng("pose_x"), p.rng("pose_y")
+    return b.clip(x, b.const(xlo), b.const(xhi)), b.clip(y, b.const(ylo), b.const(yhi))
+
+
+@dataclasses.dataclass
+class PredictInfo:
+    motion_x: Array
+    motion_y: Array
+    flushed: np.ndarray     # bool (B,)
+    a13: Array
+    a23: Array
+
+
+def jacobian(th: Array, inc: Increment, b: Backend) -> tuple[Array, Array]:
+    """(10.11): A13 = Dy cos(th + pi/2) - Dx sin(th + pi/2), A23 = Dx cos(th + pi/2) + Dy sin(th + pi/2)."""
+    t = th + b.pi / 2
+    return inc.dy * b.cos(t) - inc.dx * b.sin(t), inc.dx * b.cos(t) + inc.dy * b.sin(t)
+
+
+def process_noise(ds: Array, th: Array, p: Params, b: Backend) -> tuple[Array, Array, Array]:
+    """(10.12-10.15): v_* = c_* Delta s; f_x = |v_x sin(-th - pi/2)| + |v_y sin(-th - pi)|,
+    f_y = |v_x cos(-th - pi/2)| + |v_y cos(-th - pi)|, f_th = c_th Delta s."""
+    vx, vy, vt = b.const(p.v("c_x")) * ds, b.const(p.v("c_y")) * ds, b.const(p.v("c_theta")) * ds
+    fx = abs(vx * b.sin(-th - b.pi / 2)) + abs(vy * b.sin(-th - b.pi))
+    fy = abs(vx * b.cos(-th - b.pi / 2)) + abs(vy * b.cos(-th - b.pi))
+    return fx, fy, vt
+
+
+def predict(st: State, inc: Increment, dn_l: np.ndarray, dn_r: np.ndarray, collision: np.ndarray,
+            p: Params, b: Backend) -> tuple[State, PredictInfo]:
+    """One prediction step (10.8, 10.11, 4.8, 10.12-10.19) at th = th_{k-1}."""
+    th = st.th
+    # (10.8): x + Dx cos(-(th + pi/2)) - Dy sin(-(th + pi/2)), y - Dy cos(..) - Dx sin(..)
+    t = -(th + b.pi / 2)
+    mx = inc.dx * b.cos(t) - inc.dy * b.sin(t)
+    my = -inc.dy * b.cos(t) - inc.dx * b.sin(t)
+    x, y = clamp_pose(st.x + mx, st.y + my, p, b)
+    th_new = angles.normalize(th + inc.dtheta, b)
+    # (4.8) P- = A P A^T with (10.11)
+    a13, a23 = jacobian(th, inc, b)
+    A = _zeros33(st.batch, b)
+    one = b.const(1)
+    for i in range(3):
+        A[:, i, i] = one
+    A[:, 0, 2] = a13
+    A[:, 1, 2] = a23
+    P = np.matmul(np.matmul(A, st.P), np.transpose(A, (0, 2, 1)))
+    # (10.19) / (10.12-10.15) with the distance accumulated until representable (10.5)
+    pl = np.where(collision, 0, st.pulses_l + np.abs(dn_l))
+    pr = np.where(collision, 0, st.pulses_r + np.abs(dn_r))
+    flush = (~collision) & (pl + pr >= p.i("noise_flush_pulses"))
+    ds = b.arr(pl) * b.const(p.m_per_pulse_l) + b.arr(pr) * b.const(p.m_per_pulse_r)
+    fx, fy, ft = process_noise(ds, th, p, b)
+    pmax = b.const(p.v("p_max"))
+    zero = b.const(0)
+    Q = [b.where(collision, pmax, b.where(flush, f, zero)) for f in (fx, fy, ft)]
+    for i in range(3):
+        P[:, i, i] = P[:, i, i] + Q[i]
+    P = saturate(P, p, b)
+    pl = np.where(flush, 0, pl)
+    pr = np.where(flush, 0, pr)
+    new = State(x, y, th_new, P, pl, pr, st.gv_gated_run.copy())
+    return new, PredictInfo(mx, my, flush, a13, a23)
+
+
+@dataclasses.dataclass
+class CorrectInfo:
+    gated: np.ndarray     # bool (B,)
+    margin: Array         # |nu| - gate sqrt(S): > 0 gated (same unit as nu)
+    nu: Array
+    S: Array
+    K: Array              # (B, 3)
+
+
+def correct_scalar(st: State, axis: int, z: Array, r: Array, active: np.ndarray, p: Params,
+                   b: Backend, follow: np.ndarray | None = None,
+                   follow_gated: np.ndarray | None = None) -> tuple[State, CorrectInfo]:
+    """(4.9-4.11) with H = e_axis, and the wrap of 10.4 for the heading.
+
+    active: which trajectories have this fix.  follow/follow_gated: where `follow` is true the
+    gate decision is taken from `follow_gated` (the firmware's) instead of computed."""
+    comp = [st.x, st.y, st.th][axis]
+    nu = angles.diff(z, comp, b) if axis == 2 else z - comp
+    S = st.P[:, axis, axis] + r                                       # (4.9)
+    g = b.const(p.v("gate_sigma"))
+    gated = nu * nu > g * g * S
+    if follow is not None:
+        gated = np.where(follow, follow_gated, gated)
+    margin = abs(nu) - g * b.sqrt(S)
+    use = active & ~np.asarray(gated, dtype=bool)
+    kmax = b.const(p.v("k_max"))
+    K = b.clip(st.P[:, :, axis] / S[:, None], -kmax, kmax)            # (4.10)
+    lim = [b.const(p.v("dx_max")), b.const(p.v("dx_max")), b.const(p.v("dtheta_corr_max"))]
+    step = [b.clip(K[:, j] * nu, -lim[j], lim[j]) for j in range(3)]  # (4.11), state
+    x, y = clamp_pose(st.x + step[0], st.y + step[1], p, b)
+    th = angles.normalize(st.th + step[2], b)                          # (10.4), end
+    P = st.P - K[:, :, None] * st.P[:, axis, :][:, None, :]            # (4.11), covariance
+    P = saturate(P, p, b)
+    new = st.copy()
+    new.x = b.where(use, x, st.x)
+    new.y = b.where(use, y, st.y)
+    new.th = b.where(use, th, st.th)
+    new.P = np.where(use[:, None, None], P, st.P)
+    return new, CorrectInfo(np.asarray(gated, dtype=bool) & active, margin, nu, S, K)
+
+
+def correct_pose(st: State, sensor: str, z: tuple[Array, Array, Array], r_extra: tuple[Array, Array, Array],
+                 active: np.ndarray, p: Params, b: Backend,
+                 follow: np.ndarray | None = None, follow_gated: np.ndarray | None = None
+                 ) -> tuple[State, list[CorrectInfo], np.ndarray]:
+    """Table 10.1, local or global vision: H = I, R diagonal -> three scalar updates in
+    x, y, theta order.  Returns the infos, and whether P was re-inflated (relocalised).
+
+    follow_gated, if given, is (B, 3): the firmware's gate decisions per component."""
+    pre = "gv" if sensor == "global" else "lv"
+    R = [b.const(p.v(f"r_{pre}_x")), b.const(p.v(f"r_{pre}_y")), b.const(p.v(f"r_{pre}_theta"))]
+    infos = []
+    for axis in range(3):
+        fg = None if follow_gated is None else follow_gated[:, axis]
+        st, info = correct_scalar(st, axis, z[axis], R[axis] + r_extra[axis], active, p, b, follow, fg)
+        infos.append(info)
+    reloc = np.zeros(st.batch, dtype=bool)
+    if sensor == "global":
+        all_gated = infos[0].gated & infos[1].gated & infos[2].gated
+        run = np.where(active, np.where(all_gated, st.gv_gated_run + 1, 0), st.gv_gated_run)
+        reloc = run >= p.i("gate_reset_count")
+        pmax = b.const(p.v("p_max"))
+        P = st.P.copy()
+        P2 = _zeros33(st.batch, b)
+        for i in range(3):
+            P2[:, i, i] = pmax
+        st.P = np.where(reloc[:, None, None], P2, P)
+        st.gv_gated_run = np.where(reloc, 0, run)
+    return st, infos, reloc
+
+
+def correct_compass(st: State, z: Array, r_extra: Array, active: np.ndarray, p: Params, b: Backend,
+                    follow: np.ndarray | None = None, follow_gated: np.ndarray | None = None
+                    ) -> tuple[State, CorrectInfo]:
+    """Table 10.1, compass: z = (theta), H = (0 0 1)."""
+    return correct_scalar(st, 2, z, b.const(p.v("r_compass")) + r_extra, active, p, b, follow, follow_gated)
+
+
+def correct_joint(x: Array, P: Array, z: Array, R: Array, b: Backend) -> tuple[Array, Array]:
+    """The joint form of Table 10.1 with H = I (4.9-4.11): K = P (P + R)^-1,
+    x += K (z - x), P = (I - K) P.  For a single trajectory, without the gate and the clamps;
+    used to check that the sequential scalar updates equal it."""
+    import mpmath
+
+    Pm = mpmath.matrix(P.tolist())
+    S = Pm + mpmath.matrix(R.tolist())
+    K = Pm * S ** -1
+    nu = mpmath.matrix((z - x).tolist())
+    xn = mpmath.matrix(x.tolist()) + K * nu
+    Pn = (mpmath.eye(3) - K) * Pm
+    return np.array(xn.tolist(), dtype=object).reshape(3), np.array(Pn.tolist(), dtype=object)

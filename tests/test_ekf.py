@@ -1,0 +1,411 @@
+"""The EKF (ch. 10): firmware/src/ekf.c, cov.c, matrix_gen.c against reference/ekf.py.
+
+Each comparison is one step from the same state (the firmware's integers taken as exact
+inputs of the reference), so the difference is the rounding of that step alone.  The bounds
+are derived from the formats (p = Q_POS, a = Q_ANGLE, c = Q_COV, g = Q_GAIN, t = Q_TRIG bits):
+
+prediction (10.8):   x, y: one rounding of -dx s + dy c (0.5 LSB_p) plus the error of s, c
+                     (0.5 + 2^-20 LSB_t each) times |dx| + |dy| <= 4.2 mm: 0.5 + 2^-14 LSB_p.
+                     theta: exact (angle_add) except at a wrap, where the integer turn
+                     2 K_ANGLE_HALF differs from 2 pi by at most 1 LSB_a.
+Jacobian (10.11):    0.5 LSB_t + (|dx| + |dy|) (0.5 + 2^-20) LSB_t / 1 m < 0.503 LSB_t.
+A P Aᵀ (4.8):        xx, xy, yy: two roundings (T = A P, then T Aᵀ) and the first one scaled by
+                     |a| <= 0.0045: 0.5 + 0.5 (1 + |a|) <= 1.003 LSB_c; xt, yt: 0.5; tt: exact.
+noise (10.12-10.15): 0.5 LSB_c (final rounding) + c_* Delta s-error (0.5 LSB_p * 2e-5 m) +
+                     trig error * v (< 1e-6 LSB_c).
+correction (4.9-4.11): K: 0.5 LSB_g; step_j = K_j nu: 0.5 LSB_j + |nu| 0.5 LSB_g in j's unit;
+                     P_jk - K_j P_ik: 0.5 LSB_c + |P_ik| 0.5 LSB_g in LSB_c.
+The gate decision nu^2 > g^2 S is exact in the firmware up to the rounding of nu^2 to Q_COV
+(0.5 LSB_c), so cases within 1 LSB_c of the boundary are not compared.
+"""
+from __future__ import annotations
+
+import math
+
+import mpmath
+import numpy as np
+import pytest
+from hypothesis import assume, given, settings
+from hypothesis import strategies as st
+
+from reference import angles as ra
+from reference import ekf as re
+from reference.backend import MP
+from reference.odometry import Increment
+
+B = MP(50)
+COV_FIELDS = ("xx", "xy", "xt", "yy", "yt", "tt")
+IDX = {"xx": (0, 0), "xy": (0, 1), "xt": (0, 2), "yy": (1, 1), "yt": (1, 2), "tt": (2, 2)}
+
+
+class Fmt:
+    def __init__(self, fw):
+        self.p, self.a, self.c = fw.bits("POS"), fw.bits("ANGLE"), fw.bits("COV")
+        self.g, self.t = fw.bits("GAIN"), fw.bits("TRIG")
+
+    def real(self, v: int, bits: int):
+        return mpmath.mpf(v) / mpmath.mpf(2) ** bits
+
+
+def c_state(fw, x, y, th, cov: dict[str, int], pl=0, pr=0):
+    f = fw.ffi.new("ekf_t *")
+    f.x.x_m, f.x.y_m, f.x.theta = x, y, th
+    for k, v in cov.items():
+        setattr(f.p, k, v)
+    f.noise_pulses_l, f.noise_pulses_r = pl, pr
+    return f
+
+
+def ref_state(fw, f) -> re.State:
+    F = Fmt(fw)
+    P = np.zeros((1, 3, 3), dtype=object)
+    for k, (i, j) in IDX.items():
+        P[0, i, j] = P[0, j, i] = F.real(getattr(f.p, k), F.c)
+    return re.State(B.arr([F.real(f.x.x_m, F.p)]), B.arr([F.real(f.x.y_m, F.p)]),
+                    B.arr([F.real(f.x.theta, F.a)]), P,
+                    np.array([f.noise_pulses_l]), np.array([f.noise_pulses_r]),
+                    np.array([f.gv_gated_run]))
+
+
+# --- strategies -----------------------------------------------------------------------------
+
+def pose_st(fw):
+    (xl, xh), (yl, yh) = fw.range("pose_x"), fw.range("pose_y")
+    turn = 2 * fw.k("angle_half")
+    return st.tuples(st.integers(xl, xh), st.integers(yl, yh), st.integers(0, turn - 1))
+
+
+def cov_st(fw, psd: bool = True):
+    """A covariance within COV_OK: L Lᵀ scaled into [0, P_MAX] (positive semi-definite), or
+    an arbitrary box-bounded one."""
+    pmax = fw.k("p_max")
+    if not psd:
+        return st.fixed_dictionaries({k: (st.integers(0, pmax) if k in ("xx", "yy", "tt")
+                                          else st.integers(-pmax, pmax)) for k in COV_FIELDS})
+
+    def build(vals):
+        L = np.array([[vals[0], 0, 0], [vals[1], vals[2], 0], [vals[3], vals[4], vals[5]]], float)
+        P = L @ L.T
+        scale = vals[6] * pmax / max(P.max(), 1e-300)
+        return {k: int(P[i, j] * scale) for k, (i, j) in IDX.items()}
+    return st.tuples(*[st.floats(-1, 1) for _ in range(6)], st.floats(1e-6, 1)).map(build)
+
+
+def odo_st():
+    return st.tuples(st.integers(-256, 256), st.integers(-256, 256))
+
+
+# --- prediction ---------------------------------------------------------------------------
+
+def sincos(fw, th):
+    s, c = fw.ffi.new("int32_t *"), fw.ffi.new("int32_t *")
+    fw.lib.angle_sincos(th, s, c)
+    return s[0], c[0]
+
+
+def increment_of(fw, d) -> Increment:
+    F = Fmt(fw)
+    r = lambda v, b: B.arr([F.real(v, b)])  # noqa: E731
+    return Increment(r(d.dl_m, F.p), r(d.dr_m, F.p), r(d.dx_m, F.p), r(d.dy_m, F.p),
+                     r(d.dtheta, F.a), r(d.ds_m, F.p))
+
+
+@settings(derandomize=True, max_examples=300, deadline=None)
+@given(data=st.data())
+def test_predict_state_and_jacobian(fw, pq, data):
+    F = Fmt(fw)
+    x, y, th = data.draw(pose_st(fw))
+    dn = data.draw(odo_st())
+    d = fw.ffi.new("odo_delta_t *")
+    fw.lib.odo_step(dn[0], dn[1], d)
+    s, c = sincos(fw, th)
+    pose = fw.ffi.new("pose_t *", {"x_m": x, "y_m": y, "theta": th})
+    mx, my = fw.ffi.new("int32_t *"), fw.ffi.new("int32_t *")
+    a13, a23 = fw.ffi.new("int32_t *"), fw.ffi.new("int32_t *")
+    fw.lib.ekf_jacobian(d, s, c, a13, a23)
+    fw.lib.ekf_predict_state(pose, d, s, c, mx, my)
+    st0 = ref_state(fw, c_state(fw, x, y, th, {k: 0 for k in COV_FIELDS}))
+    inc = increment_of(fw, d)
+    ref, info = re.predict(st0, inc, np.array([dn[0]]), np.array([dn[1]]), np.array([False]), pq, B)
+    lsb_p = mpmath.mpf(2) ** -F.p
+    bound_xy = mpmath.mpf("0.5") + mpmath.mpf(2) ** -14
+    assert abs(pose.x_m - ref.x[0] / lsb_p) <= bound_xy
+    assert abs(pose.y_m - ref.y[0] / lsb_p) <= bound_xy
+    dth = ra.diff(B.arr([F.real(pose.theta, F.a)]), ref.th, B)[0] * mpmath.mpf(2) ** F.a
+    assert abs(dth) <= 1
+    lsb_t = mpmath.mpf(2) ** -F.t
+    assert abs(a13[0] - info.a13[0] / lsb_t) <= mpmath.mpf("0.503")
+    assert abs(a23[0] - info.a23[0] / lsb_t) <= mpmath.mpf("0.503")
+
+
+def test_straight_drive_moves_along_heading(fw):
+    """A straight drive at heading theta moves the pose along (cos theta, sin theta)."""
+    F = Fmt(fw)
+    for deg in (0, 30, 90, 135, 180, 250, 359):
+        th = fw.lib.angle_from_decideg(deg * 10)
+        d = fw.ffi.new("odo_delta_t *")
+        fw.lib.odo_step(200, 200, d)
+        s, c = sincos(fw, th)
+        p = fw.ffi.new("pose_t *", {"x_m": 1 << F.p, "y_m": 1 << F.p, "theta": th})
+        mx, my = fw.ffi.new("int32_t *"), fw.ffi.new("int32_t *")
+        fw.lib.ekf_predict_state(p, d, s, c, mx, my)
+        step = math.hypot(mx[0], my[0])
+        assert step > 0.9 * d.dy_m
+        ang = math.degrees(math.atan2(my[0], mx[0])) % 360
+        assert min(abs(ang - deg), 360 - abs(ang - deg)) < 0.2, (deg, ang)
+
+
+@settings(derandomize=True, max_examples=300, deadline=None)
+@given(data=st.data(), psd=st.booleans())
+def test_cov_propagate(fw, pq, data, psd):
+    F = Fmt(fw)
+    cov = data.draw(cov_st(fw, psd))
+    jl, jh = fw.range("jacobian")
+    a13, a23 = data.draw(st.integers(jl, jh)), data.draw(st.integers(jl, jh))
+    p = fw.ffi.new("cov_t *", cov)
+    fw.lib.cov_propagate(p, a13, a23)
+    P = np.zeros((3, 3), dtype=object)
+    for k, (i, j) in IDX.items():
+        P[i, j] = P[j, i] = F.real(cov[k], F.c)
+    A = np.array([[1, 0, F.real(a13, F.t)], [0, 1, F.real(a23, F.t)], [0, 0, 1]], dtype=object)
+    R = A @ P @ A.T
+    amax = max(abs(F.real(a13, F.t)), abs(F.real(a23, F.t)))
+    bound = {"xx": 0.5 + 0.5 * (1 + amax), "xy": 0.5 + 0.5 * (1 + amax), "yy": 0.5 + 0.5 * (1 + amax),
+             "xt": 0.5, "yt": 0.5, "tt": 0}
+    for k, (i, j) in IDX.items():
+        err = abs(getattr(p, k) - R[i, j] * mpmath.mpf(2) ** F.c)
+        assert err <= bound[k], (k, err)
+
+
+@settings(derandomize=True, max_examples=200, deadline=None)
+@given(data=st.data())
+def test_predict_full_step_with_noise_flush(fw, pq, data):
+    """ekf_predict: state, A P Aᵀ, the pulse accumulator and the flush of 10.5, the collision
+    branch of 10.19, and the saturation into COV_OK."""
+    F = Fmt(fw)
+    x, y, th = data.draw(pose_st(fw))
+    cov = data.draw(cov_st(fw))
+    flush = fw.k("noise_flush_pulses")
+    pl = data.draw(st.integers(0, flush - 1))
+    pr = data.draw(st.integers(0, flush - 1 - pl))
+    dn = data.draw(odo_st())
+    coll = data.draw(st.booleans())
+    f = c_state(fw, x, y, th, cov, pl, pr)
+    st0 = ref_state(fw, f)
+    d = fw.ffi.new("odo_delta_t *")
+    fw.lib.odo_step(dn[0], dn[1], d)
+    motion = fw.ffi.new("pose_t *")
+    fw.lib.ekf_predict(f, d, 1 if coll else 0, motion)
+    ref, info = re.predict(st0, increment_of(fw, d), np.array([dn[0]]), np.array([dn[1]]),
+                           np.array([coll]), pq, B)
+    assert (f.noise_pulses_l, f.noise_pulses_r) == (int(ref.pulses_l[0]), int(ref.pulses_r[0]))
+    a = max(abs(info.a13[0]), abs(info.a23[0]))
+    for k, (i, j) in IDX.items():
+        err = abs(getattr(f.p, k) - ref.P[0, i, j] * mpmath.mpf(2) ** F.c)
+        # A P Aᵀ (<= 1.003) + noise (0.5 + 1e-6) + the Jacobian's error (0.503 LSB_t) times
+        # |P_i3| (<= P_MAX) twice
+        bound = 1.003 + 0.5 + 1e-6 + 2 * 0.503 * 2.0 ** (F.c - F.t) * 4 * (1 + a)
+        assert err <= bound, (k, err, bound)
+    assert fw.lib.POSE_X_MIN <= f.x.x_m <= fw.lib.POSE_X_MAX
+
+
+def test_noise_accumulates_until_representable(fw, pq):
+    """10.5: per-tick process noise is below one LSB of Q_COV; it is added only once the
+    accumulated pulses reach K_NOISE_FLUSH_PULSES, and then at >= 16 LSB."""
+    F = Fmt(fw)
+    cov = {k: 0 for k in COV_FIELDS}
+    f = c_state(fw, 1 << F.p, 1 << F.p, 0, cov)
+    d = fw.ffi.new("odo_delta_t *")
+    m = fw.ffi.new("pose_t *")
+    ticks = 0
+    while f.stats.noise_flushes == 0:
+        fw.lib.odo_step(100, 100, d)
+        fw.lib.ekf_predict(f, d, 0, m)
+        ticks += 1
+        assert ticks < 1000
+    assert ticks == math.ceil(fw.k("noise_flush_pulses") / 200)
+    # heading 0: f_x = v_x |cos| = c_x Delta s >= 16 LSB
+    assert f.p.xx >= fw.k("noise_flush_lsb") - 1
+    one_tick = pq.v("c_x") * 200 * pq.m_per_pulse_l * mpmath.mpf(2) ** F.c
+    assert one_tick < 1, "the per-tick term is representable: the accumulation is pointless"
+
+
+def test_collision_branch_saturates_at_p_max(fw):
+    F = Fmt(fw)
+    f = c_state(fw, 1 << F.p, 1 << F.p, 0, {"xx": 1000, "xy": 10, "xt": 0, "yy": 1000, "yt": 0, "tt": 1000})
+    d = fw.ffi.new("odo_delta_t *")
+    fw.lib.odo_step(0, 0, d)
+    m = fw.ffi.new("pose_t *")
+    fw.lib.ekf_predict(f, d, 1, m)
+    pmax = fw.k("p_max")
+    assert (f.p.xx, f.p.yy, f.p.tt) == (pmax, pmax, pmax)
+    assert f.stats.collisions == 1 and f.stats.clipped_cov >= 3
+
+
+# --- correction ----------------------------------------------------------------------------
+
+def meas_st(fw, axis):
+    if axis == 0:
+        return st.integers(*fw.range("meas_x"))
+    if axis == 1:
+        return st.integers(*fw.range("meas_y"))
+    return st.integers(0, 2 * fw.k("angle_half") - 1)
+
+
+@settings(derandomize=True, max_examples=400, deadline=None)
+@given(data=st.data(), axis=st.integers(0, 2), psd=st.booleans())
+def test_correct_scalar(fw, pq, data, axis, psd):
+    F = Fmt(fw)
+    x, y, th = data.draw(pose_st(fw))
+    cov = data.draw(cov_st(fw, psd))
+    z = data.draw(meas_st(fw, axis))
+    r = data.draw(st.integers(fw.k("r_min"), fw.k("r_max")))
+    f = c_state(fw, x, y, th, cov)
+    st0 = ref_state(fw, f)
+    rc = fw.lib.ekf_correct_scalar(f, axis, z, r)
+    q_nu = F.a if axis == 2 else F.p
+    zr = B.arr([F.real(z, q_nu)])
+    ref, info = re.correct_scalar(st0, axis, zr, B.arr([F.real(r, F.c)]), np.array([True]), pq, B)
+    # the gate: compare only away from its boundary (1 LSB_c in nu^2)
+    g = pq.v("gate_sigma")
+    dist = abs(info.nu[0] ** 2 - g * g * info.S[0]) * mpmath.mpf(2) ** F.c
+    assume(dist > 1)
+    assert (rc == fw.lib.EKF_REJECT_GATE) == bool(info.gated[0])
+    if rc == fw.lib.EKF_REJECT_GATE:
+        assert (f.x.x_m, f.x.y_m, f.x.theta) == (x, y, th)
+        assert all(getattr(f.p, k) == cov[k] for k in COV_FIELDS)
+        return
+    nu = abs(info.nu[0])
+    lsb = lambda b: mpmath.mpf(2) ** -b  # noqa: E731
+    # A heading innovation that wrapped used the integer turn: it differs from the exact one
+    # by |2 K_ANGLE_HALF - 2 pi 2^a| LSB_a (< 1), which K carries into every component.
+    wrapped = axis == 2 and not (-mpmath.pi <= F.real(z, F.a) - F.real(th, F.a) < mpmath.pi)
+    d_turn = abs(2 * fw.k("angle_half") - 2 * mpmath.pi * mpmath.mpf(2) ** F.a) * lsb(F.a)
+    for j, (got, want, qj) in enumerate([(f.x.x_m, ref.x[0], F.p), (f.x.y_m, ref.y[0], F.p),
+                                         (f.x.theta, None, F.a)]):
+        kj = abs(info.K[0, j])
+        bound = 0.5 + nu * 0.5 * lsb(F.g) / lsb(qj) + (kj * d_turn / lsb(qj) if wrapped else 0)
+        if want is None:  # the heading: compared modulo 2 pi, + 1 LSB if it wrapped itself
+            err = abs(ra.diff(B.arr([F.real(got, F.a)]), ref.th, B)[0] / lsb(F.a))
+            bound += 1
+        else:
+            err = abs(got - want / lsb(qj))
+        assert err <= bound, (j, got, err, bound)
+    row = [st0.P[0, axis, k] for k in range(3)]
+    for k, (i, j) in IDX.items():
+        bound = 0.5 + abs(row[j]) * 0.5 * lsb(F.g) / lsb(F.c)
+        err = abs(getattr(f.p, k) - ref.P[0, i, j] / lsb(F.c))
+        assert err <= bound, (k, err, bound)
+
+
+def test_gate_rejects_outlier_and_keeps_state(fw):
+    F = Fmt(fw)
+    var = fw.k("r_gv_x")  # P_xx = R: S = 2R, sigma_S = sqrt(2) * 21 mm
+    f = c_state(fw, 1 << F.p, 1 << F.p, 0, {"xx": var, "xy": 0, "xt": 0, "yy": var, "yt": 0, "tt": var})
+    before = bytes(fw.ffi.buffer(f))
+    z = (1 << F.p) + int(0.5 * 2 ** F.p)  # 0.5 m away: 17 sigma
+    assert fw.lib.ekf_correct_scalar(f, 0, z, fw.k("r_gv_x")) == fw.lib.EKF_REJECT_GATE
+    after = fw.ffi.new("ekf_t *", f[0])
+    after.stats.gated = 0
+    assert bytes(fw.ffi.buffer(after)) == before
+
+
+def test_relocalisation_after_gated_run(fw):
+    """K_GATE_RESET_COUNT gated global-vision fixes in a row re-inflate P; the next fix is
+    then accepted."""
+    F = Fmt(fw)
+    small = 1 << 8
+    f = c_state(fw, 1 << F.p, 1 << F.p, 0, {"xx": small, "xy": 0, "xt": 0, "yy": small, "yt": 0, "tt": small})
+    z = fw.ffi.new("pose_t *", {"x_m": 2 << F.p, "y_m": 3 << (F.p - 1), "theta": fw.k("angle_half")})
+    r0 = fw.ffi.new("int32_t[3]", [0, 0, 0])
+    n = fw.k("gate_reset_count")
+    for i in range(n):
+        mask = fw.lib.ekf_correct_pose(f, fw.lib.EKF_SENSOR_GLOBAL_VISION, z, r0)
+        assert mask == 7
+    assert f.stats.relocalisations == 1 and f.p.xx == fw.k("p_max")
+    assert fw.lib.ekf_correct_pose(f, fw.lib.EKF_SENSOR_GLOBAL_VISION, z, r0) == 0
+    assert abs(f.x.x_m - (2 << F.p)) < 0.01 * 2 ** F.p
+
+
+def test_sequential_scalar_updates_equal_joint_update(pq):
+    """Table 10.1 with H = I and diagonal R: three scalar updates (the firmware's order) give
+    the joint K = P (P + R)^-1 update exactly (reference, 50 digits, no gate active)."""
+    rng = np.random.default_rng(7)
+    for _ in range(20):
+        Lm = rng.normal(size=(3, 3)) * 0.05
+        Pf = Lm @ Lm.T
+        P = np.zeros((1, 3, 3), dtype=object)
+        for i in range(3):
+            for j in range(3):
+                P[0, i, j] = mpmath.mpf(Pf[i, j])
+        x = [mpmath.mpf("1.0"), mpmath.mpf("0.9"), mpmath.mpf("1.0")]
+        z = [mpmath.mpf("1.01"), mpmath.mpf("0.88"), mpmath.mpf("1.02")]
+        R = [pq.v("r_gv_x"), pq.v("r_gv_y"), pq.v("r_gv_theta")]
+        s0 = re.State(B.arr([x[0]]), B.arr([x[1]]), B.arr([x[2]]), P, np.array([0]), np.array([0]),
+                      np.array([0]))
+        s1, infos, _ = re.correct_pose(s0, "global", tuple(B.arr([v]) for v in z),
+                                       tuple(B.arr([0]) for _ in range(3)), np.array([True]), pq, B)
+        assert not any(i.gated[0] for i in infos)
+        xj, Pj = re.correct_joint(np.array(x, dtype=object), P[0], np.array(z, dtype=object),
+                                  np.diag(np.array(R, dtype=object)), B)
+        got = [s1.x[0], s1.y[0], s1.th[0]]
+        for i in range(3):
+            assert abs(got[i] - xj[i]) < mpmath.mpf(10) ** -40
+            for j in range(3):
+                assert abs(s1.P[0, i, j] - Pj[i, j]) < mpmath.mpf(10) ** -40
+
+
+def test_reference_ekf_agrees_with_filterpy(pq):
+    """The reference EKF (prediction 10.8/10.11/4.8 with the noise model, corrections of
+    Table 10.1) against FilterPy's ExtendedKalmanFilter fed the same matrices: an
+    independent implementation of the filter equations.  Agreement to 1e-9 over a drive
+    with fixes (gate and clamps inactive)."""
+    from filterpy.kalman import ExtendedKalmanFilter
+
+    from reference import odometry as ro
+    from reference.backend import F64
+
+    f64 = F64()
+    rng = np.random.default_rng(3)
+    kf = ExtendedKalmanFilter(dim_x=3, dim_z=3)
+    kf.x = np.array([0.5, 0.5, 0.3])
+    kf.P = np.diag([1e-4, 1e-4, 1e-3])
+    st = re.init(0.5, 0.5, 0.3, 1e-4, 1e-3, B)
+    R = np.diag([float(pq.v("r_gv_x")), float(pq.v("r_gv_y")), float(pq.v("r_gv_theta"))])
+    acc_l = acc_r = 0  # the test's own pulse accumulator (10.5)
+    flush = pq.i("noise_flush_pulses")
+    for tick in range(400):
+        dn_l, dn_r = int(rng.integers(60, 140)), int(rng.integers(60, 140))
+        inc = ro.step_segment(np.array([dn_l]), np.array([dn_r]), pq, B)
+        st, info = re.predict(st, inc, np.array([dn_l]), np.array([dn_r]), np.array([False]), pq, B)
+        # the same step in FilterPy: x by (10.8), P = F P Fᵀ + Q with Q of (10.12-10.15)
+        th = kf.x[2]
+        dx, dy, dth = float(inc.dx[0]), float(inc.dy[0]), float(inc.dtheta[0])
+        F = np.array([[1, 0, -dx * math.cos(th) - dy * math.sin(th)],
+                      [0, 1, -dx * math.sin(th) + dy * math.cos(th)], [0, 0, 1]])
+        kf.x = np.array([kf.x[0] - dx * math.sin(th) + dy * math.cos(th),
+                         kf.x[1] + dx * math.cos(th) + dy * math.sin(th),
+                         (th + dth) % (2 * math.pi)])
+        Q = np.zeros((3, 3))
+        acc_l, acc_r = acc_l + dn_l, acc_r + dn_r
+        if acc_l + acc_r >= flush:
+            ds = float(pq.m_per_pulse_l) * acc_l + float(pq.m_per_pulse_r) * acc_r
+            vx, vy, vt = float(pq.v("c_x")) * ds, float(pq.v("c_y")) * ds, float(pq.v("c_theta")) * ds
+            Q = np.diag([vx * abs(math.cos(th)) + vy * abs(math.sin(th)),
+                         vx * abs(math.sin(th)) + vy * abs(math.cos(th)), vt])
+            acc_l = acc_r = 0
+        assert bool(info.flushed[0]) == bool(Q[0, 0] > 0)
+        kf.P = F @ kf.P @ F.T + Q
+        if tick % 33 == 32:
+            z = np.array([float(st.x[0]) + rng.normal() * 0.01, float(st.y[0]) + rng.normal() * 0.01,
+                          (float(st.th[0]) + rng.normal() * 0.01) % (2 * math.pi)])
+            st, _, _ = re.correct_pose(st, "global", tuple(B.arr([v]) for v in z),
+                                       tuple(B.arr([0]) for _ in range(3)), np.array([True]), pq, B)
+            kf.update(z, HJacobian=lambda x: np.eye(3), Hx=lambda x: x, R=R,
+                      residual=lambda a, b: np.array([a[0] - b[0], a[1] - b[1],
+                                                      (a[2] - b[2] + math.pi) % (2 * math.pi) - math.pi]))
+            kf.x[2] %= 2 * math.pi
+        assert abs(float(st.x[0]) - kf.x[0]) < 1e-9
+        assert abs(float(st.y[0]) - kf.x[1]) < 1e-9
+        assert abs(float(ra.diff(st.th, B.arr([kf.x[2]]), B)[0])) < 1e-9
+        assert np.max(np.abs(np.array(st.P[0], dtype=float) - kf.P)) < 1e-9
