@@ -1,0 +1,76 @@
+"""Latency compensation (4.2.2, 10.6): firmware/src/latency.c against reference/latency.py.
+
+The firmware sums its own per-tick motions exactly (modulo 2^32 integers), so the moved fix
+equals the exact one: x, y exactly; the heading up to the integer turn's error (<= 1 LSB_a)
+when it wraps.  The variance widening is one rounding of (spread/2)^2: 0.5 LSB_c.
+"""
+from __future__ import annotations
+
+import mpmath
+import numpy as np
+from hypothesis import given, settings
+from hypothesis import strategies as st
+
+from reference import angles as ra
+from reference import latency as rl
+from reference.backend import MP
+
+B = MP(50)
+
+
+def fresh(fw):
+    b = fw.ffi.new("lat_buf_t *")
+    fw.lib.lat_init(b)
+    return b
+
+
+@settings(derandomize=True, max_examples=60, deadline=None)
+@given(data=st.data())
+def test_compensation_against_reference(fw, pp, data):
+    qp, qa, qc = fw.bits("POS"), fw.bits("ANGLE"), fw.bits("COV")
+    tm = fw.range("tick_motion")
+    dt = fw.range("odo_dtheta")
+    n = data.draw(st.integers(0, 2 * fw.k("lat_buf_len")))
+    b = fresh(fw)
+    m = rl.Motions(1, pp, B)
+    motion = fw.ffi.new("pose_t *")
+    for _ in range(n):
+        mx, my, mt = data.draw(st.integers(*tm)), data.draw(st.integers(*tm)), data.draw(st.integers(*dt))
+        motion.x_m, motion.y_m, motion.theta = mx, my, mt
+        fw.lib.lat_push(b, motion)
+        m.push(B.arr([mpmath.mpf(mx) / 2**qp]), B.arr([mpmath.mpf(my) / 2**qp]), B.arr([mpmath.mpf(mt) / 2**qa]))
+    jitter = data.draw(st.integers(0, fw.k("lat_jitter_max_ms")))
+    lat = data.draw(st.integers(jitter, fw.k("lat_buf_len") - 1 - jitter))
+    z = fw.ffi.new("pose_t *", {"x_m": data.draw(st.integers(0, fw.k("field_x"))),
+                                "y_m": data.draw(st.integers(0, fw.k("field_y"))),
+                                "theta": data.draw(st.integers(0, 2 * fw.k("angle_half") - 1))})
+    zn = fw.ffi.new("pose_t *")
+    rx = fw.ffi.new("int32_t[3]")
+    fw.lib.lat_compensate(b, lat, jitter, z, zn, rx)
+    (ex, ey, et), (wx, wy, wt) = rl.compensate(
+        m, lat, jitter, (B.arr([mpmath.mpf(z.x_m) / 2**qp]), B.arr([mpmath.mpf(z.y_m) / 2**qp]),
+                         B.arr([mpmath.mpf(z.theta) / 2**qa])), B)
+    assert zn.x_m == ex[0] * 2**qp and zn.y_m == ey[0] * 2**qp
+    assert abs(ra.diff(B.arr([mpmath.mpf(zn.theta) / 2**qa]), et, B)[0]) * 2**qa <= 1
+    for got, want in zip(rx, (wx, wy, wt)):
+        assert abs(got - want[0] * 2**qc) <= 0.5
+    assert fw.lib.MEAS_X_MIN <= zn.x_m <= fw.lib.MEAS_X_MAX
+
+
+def test_buffer_covers_the_largest_latency(fw):
+    """10.6: sized by the largest latency (global vision 82 + 3 ms)."""
+    assert fw.k("lat_buf_len") >= fw.k("lat_gv_ms") + fw.k("lat_gv_jitter_ms") + 1
+    assert fw.k("lat_buf_len") >= fw.k("lat_lv_ms") + fw.k("lat_lv_jitter_ms") + 1
+
+
+def test_motion_before_startup_is_unknown(fw):
+    """Until the buffer fills, the oldest entry stands in for older ones."""
+    b = fresh(fw)
+    motion = fw.ffi.new("pose_t *", {"x_m": 1000, "y_m": -5, "theta": 3})
+    for _ in range(10):
+        fw.lib.lat_push(b, motion)
+    m = fw.ffi.new("pose_t *")
+    fw.lib.lat_motion(b, 80, m)
+    assert (m.x_m, m.y_m, m.theta) == (10000, -50, 30)
+    fw.lib.lat_motion(b, 4, m)
+    assert (m.x_m, m.y_m, m.theta) == (4000, -20, 12)
