@@ -23,6 +23,14 @@ ifneq ($(ANGLE_UNIT),)
   endif
 endif
 
+# Odometry options: ODO_MODEL=segment|arc (3.2 or 3.1), ODO_PARAMS=calibrated|nominal (9.1).
+ifneq ($(ODO_MODEL),)
+  CFG_FLAGS += -DODO_MODEL_ARC=$(if $(filter arc,$(ODO_MODEL)),1,$(if $(filter segment,$(ODO_MODEL)),0,$(error ODO_MODEL must be segment or arc)))
+endif
+ifneq ($(ODO_PARAMS),)
+  CFG_FLAGS += -DODO_PARAMS_NOMINAL=$(if $(filter nominal,$(ODO_PARAMS)),1,$(if $(filter calibrated,$(ODO_PARAMS)),0,$(error ODO_PARAMS must be calibrated or nominal)))
+endif
+
 CFG_NAME := $(shell $(TOP)/tools/cfgname.sh $(CC) $(CFG_FLAGS))
 ifeq ($(CFG_NAME),)
   $(error could not evaluate the configuration (is $(CC) installed?))

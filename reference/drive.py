@@ -13,15 +13,20 @@ def speed_law(s: Array, p: Params, b: Backend) -> Array:
 
 
 def delta_angle(v: Array, dpsi: Array, p: Params, b: Backend) -> tuple[Array, Array]:
-    """(7.2.8) with (2.3, 2.4): omega = k dpsi within +-omega_max, v_l,r = v -+ omega a/2,
-    the forward part reduced so that both wheels stay within v_max."""
-    wmax = b.const(p.v("omega_max"))
-    omega = b.clip(b.const(p.v("k_heading")) * dpsi, -wmax, wmax)
-    half = omega * b.const(p.v("wheel_base_cal")) / 2
+    """(7.2.8) with (2.3, 2.4): the turn's wheel speed u = min(k |dpsi| a / 2,
+    sqrt(a_max a |dpsi|), v_max) with the sign of dpsi (the speed law 11.3 for the wheels' arc
+    |dpsi| a / 2), v_l,r = v -+ u, the forward part reduced so both wheels stay within v_max."""
+    a = b.const(p.v("wheel_base_cal"))
+    mag = abs(dpsi)
+    lin = b.const(p.v("k_heading")) * mag * a / 2
+    stop = b.sqrt(b.const(p.v("a_max")) * a * mag)
     vmax = b.const(p.v("v_wheel_max"))
-    room = vmax - abs(half)
+    u = b.where(lin < stop, lin, stop)
+    u = b.where(u > vmax, vmax, u)
+    half = b.where(dpsi < 0, -u, u)
+    room = vmax - u
     vv = b.clip(v, -room, room)
-    return b.clip(vv - half, -vmax, vmax), b.clip(vv + half, -vmax, vmax)
+    return vv - half, vv + half
 
 
 def ramp(current: Array, target: Array, p: Params, b: Backend) -> Array:

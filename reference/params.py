@@ -80,13 +80,16 @@ class Params:
 
 
 @lru_cache(maxsize=None)
-def params(cfg_pairs: tuple[str, ...] = (), nominal_odometry: bool = False,
+def params(cfg_pairs: tuple[str, ...] = (), nominal_odometry: bool | None = None,
            quantized: bool = False) -> Params:
     """Parameters of the configuration given as ('Q_POS=24', ...) pairs (default config)."""
     return from_cfg(config.parse_q_overrides(list(cfg_pairs)), nominal_odometry, quantized)
 
 
-def from_cfg(cfg: config.QConfig, nominal_odometry: bool = False,
+def from_cfg(cfg: config.QConfig, nominal_odometry: bool | None = None,
              quantized: bool = False) -> Params:
-    return Params(cfg=cfg, entries=config.load_entries(cfg), nominal_odometry=nominal_odometry,
+    """Parameters of a configuration; the odometry parameters follow its ODO_PARAMS option
+    unless nominal_odometry says otherwise."""
+    nominal = cfg.odo_nominal if nominal_odometry is None else nominal_odometry
+    return Params(cfg=cfg, entries=config.load_entries(cfg), nominal_odometry=nominal,
                   quantized=quantized)

@@ -74,7 +74,7 @@ def test_ramp_limits_acceleration(fw):
 
 
 def plan(fw, **kw):
-    p = fw.ffi.new("tdt_input_t *")
+    p = fw.ffi.new("tdt_input_t *")  # speed_mps 0: standing
     for k, v in kw.items():
         setattr(p, k, v)
     return p

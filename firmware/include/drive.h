@@ -5,9 +5,11 @@
  *                                can always stop within s (s = min(goal distance, free distance
  *                                in the chosen direction))
  *   (7.2.8)  drive_delta_angle   delta-angle mode: a speed and a heading correction to apply as
- *                                fast as possible -> wheel speeds (omega = k dpsi, clamped;
- *                                v_l,r = v -+ omega a / 2 (2.3, 2.4), scaled into the limit
- *                                keeping the turn)
+ *                                fast as possible -> wheel speeds v_l,r = v -+ u (2.3, 2.4) with
+ *                                the turn's wheel speed u = min(k |dpsi| a/2,
+ *                                sqrt(a_max a |dpsi|), v_max): the speed law (11.3) applied to
+ *                                the wheels' arc, so the turn can stop at the target heading;
+ *                                the forward part is reduced to keep both wheels in the limit
  *   (2.14)   drive_ramp          |dv/dt| <= a_max: a wheel setpoint moves by at most a_max per tick
  *   (5.4, 11.2) tdt_*            turn towards the target in place, drive with the heading the
  *                                collision avoidance gives, stop at the target, turn to the target
@@ -62,6 +64,7 @@ typedef struct {
     int32_t goal_bearing_rad; /* bearing of the target from the robot */
     int32_t steer_rad;    /* direction to drive in (the chosen sector's centre, or the bearing) */
     int32_t free_dist_m;  /* free distance in that direction */
+    int32_t speed_mps;    /* the robot's speed now (mean of the wheel setpoints) */
     uint8_t blocked;      /* no free direction: wait */
 } tdt_input_t;
 

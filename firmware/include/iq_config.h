@@ -54,6 +54,15 @@
 #define ANGLE_UNIT_DEG 0
 #endif
 
+/* Odometry build options (odometry.h): the arc model of 3.1 instead of the straight-segment
+ * model of 3.2, and the uncalibrated parameters of 9.1 instead of the calibrated ones. */
+#ifndef ODO_MODEL_ARC
+#define ODO_MODEL_ARC 0
+#endif
+#ifndef ODO_PARAMS_NOMINAL
+#define ODO_PARAMS_NOMINAL 0
+#endif
+
 #if GLOBAL_Q < 1 || GLOBAL_Q > 30 || Q_POS < 1 || Q_POS > 30 || Q_ANGLE < 1 || Q_ANGLE > 30 || \
     Q_COV < 1 || Q_COV > 30 || Q_GAIN < 1 || Q_GAIN > 30 || Q_TRIG < 1 || Q_TRIG > 30 ||     \
     Q_SPEED < 1 || Q_SPEED > 30

@@ -28,12 +28,7 @@
 #include "contracts.h"
 #include "ranges.h"
 
-#ifndef ODO_MODEL_ARC
-#define ODO_MODEL_ARC 0
-#endif
-#ifndef ODO_PARAMS_NOMINAL
-#define ODO_PARAMS_NOMINAL 0 /* 1: the uncalibrated parameters of 9.1 */
-#endif
+/* ODO_MODEL_ARC and ODO_PARAMS_NOMINAL are build options of iq_config.h. */
 
 /* The parameters in use (ranges.toml): distance and heading change per pulse, both at 32
  * extra fractional bits, so that every increment is computed from the pulse counts with a

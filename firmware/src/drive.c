@@ -15,15 +15,27 @@ int32_t drive_speed_law(int32_t s_m)
 
 void drive_delta_angle(int32_t v_mps, int32_t dpsi_rad, int32_t *vl_mps, int32_t *vr_mps)
 {
-    /* omega = k dpsi (a proportional heading controller), at most the turn rate both wheels
-     * can give; half = omega a / 2 is then at most v_max (2.4). */
-    int32_t omega = fx_mul_sat(K_K_HEADING, Q_SPEED, dpsi_rad, Q_ANGLE, Q_SPEED, K_OMEGA_MAX);
-    int32_t half = fx_mul(omega, Q_SPEED, K_WHEEL_BASE_CAL, Q_POS + 1, Q_SPEED);
-    int32_t room = K_V_WHEEL_MAX - fx_abs(half);
+    /* The turn is applied "as fast as possible" (7.2.8) and still stops at the target
+     * heading: each wheel's speed u = omega a / 2 is the least of
+     *   k |dpsi| a / 2            a proportional controller near the target,
+     *   sqrt(a_max a |dpsi|)      the speed law (11.3) for the wheels' arc |dpsi| a / 2,
+     *   v_max                     the wheel speed limit (2.12),
+     * so that a wheel braking at a_max (2.14) stops the turn at the target. */
+    int32_t mag = fx_abs(dpsi_rad);
+    int32_t lin = fx_mul(fx_mul(K_K_HEADING, Q_SPEED, mag, Q_ANGLE, Q_SPEED), Q_SPEED,
+                         K_WHEEL_BASE_CAL, Q_POS + 1, Q_SPEED);
+    int32_t u2 = fx_mul(fx_mul(K_A_MAX, Q_SPEED, K_WHEEL_BASE_CAL, Q_POS, Q_SPEED), Q_SPEED, mag,
+                        Q_ANGLE, Q_SPEED);
+    int32_t half = fx_min(fx_min(lin, iq_sqrt(u2, Q_SPEED)), K_V_WHEEL_MAX);
+    int32_t room, v;
+    if (dpsi_rad < 0) {
+        half = -half;
+    }
     /* Keep the turn, give up forward speed: |v| + |half| <= v_max. */
-    int32_t v = fx_clamp(v_mps, -room, room);
-    *vl_mps = fx_clamp(v - half, -K_V_WHEEL_MAX, K_V_WHEEL_MAX);
-    *vr_mps = fx_clamp(v + half, -K_V_WHEEL_MAX, K_V_WHEEL_MAX);
+    room = K_V_WHEEL_MAX - fx_abs(half);
+    v = fx_clamp(v_mps, -room, room);
+    *vl_mps = v - half;
+    *vr_mps = v + half;
 }
 
 int32_t drive_ramp(int32_t current_mps, int32_t target_mps)
@@ -54,6 +66,10 @@ void tdt_step(tdt_t *t, const tdt_input_t *in, int32_t *v_mps, int32_t *dpsi_rad
     if ((t->phase == TDT_TURN || t->phase == TDT_DRIVE) && in->goal_dist_m <= K_GOAL_TOL_POS) {
         t->phase = TDT_ALIGN; /* at the target with speed 0 (11.3) */
     }
+    if (t->phase == TDT_DRIVE && in->goal_dist_m <= K_GOAL_CAPTURE &&
+        fx_abs(rad_diff(in->goal_bearing_rad, in->heading_rad)) > (int32_t)(RAD_HALF / 2)) {
+        t->phase = TDT_ALIGN; /* passed the target: stop here instead of circling back */
+    }
     switch (t->phase) {
     case TDT_TURN: /* in place, towards the target (delta-angle command with speed 0) */
         *dpsi_rad = rad_diff(in->goal_bearing_rad, in->heading_rad);
@@ -66,12 +82,19 @@ void tdt_step(tdt_t *t, const tdt_input_t *in, int32_t *v_mps, int32_t *dpsi_rad
             break; /* no free sector: wait (the caller's VFH re-evaluates every tick) */
         }
         *dpsi_rad = rad_diff(in->steer_rad, in->heading_rad);
-        if (fx_abs(*dpsi_rad) <= K_DRIVE_ALIGN_TOL) {
-            /* (11.3) with s = min(goal distance, free distance in the chosen direction) */
-            *v_mps = drive_speed_law(fx_min(in->goal_dist_m, in->free_dist_m));
+        if (fx_abs(*dpsi_rad) < K_DRIVE_ALIGN_TOL) {
+            /* (11.3) with s = min(goal distance, free distance in the chosen direction),
+             * tapered linearly to 0 at a heading error of K_DRIVE_ALIGN_TOL: the robot
+             * aligns first, then accelerates (11.2), without switching the speed on and off. */
+            int32_t v = drive_speed_law(fx_min(in->goal_dist_m, in->free_dist_m));
+            int32_t taper = iq_div(K_DRIVE_ALIGN_TOL - fx_abs(*dpsi_rad), K_DRIVE_ALIGN_TOL, Q_TRIG);
+            *v_mps = fx_mul(v, Q_SPEED, taper, Q_TRIG, Q_SPEED);
         }
         break;
-    case TDT_ALIGN: /* turn to the target orientation, then raise the flag */
+    case TDT_ALIGN: /* stop, turn to the target orientation, then raise the flag */
+        if (fx_abs(in->speed_mps) > K_DV_MAX_PER_TICK) {
+            break; /* still braking from the drive: turning now would drive a curve */
+        }
         *dpsi_rad = rad_diff(t->goal_theta_rad, in->heading_rad);
         if (aligned(*dpsi_rad)) {
             t->phase = TDT_DONE;

@@ -29,3 +29,12 @@ void hal_write_outputs(const fw_outputs_t *out)
 {
     host_outputs = *out;
 }
+
+void hal_host_tick_many(fw_t *fw, const fw_inputs_t *in, fw_outputs_t *out, fw_trace_t *trace,
+                        uint32_t n)
+{
+    uint32_t k;
+    for (k = 0; k < n; k++) {
+        fw_tick(&fw[k], &in[k], &out[k], trace ? &trace[k] : (fw_trace_t *)0);
+    }
+}

@@ -133,9 +133,45 @@ class Firmware:
         n = name.upper()
         return int(getattr(self.lib, n + "_MIN")), int(getattr(self.lib, n + "_MAX"))
 
+    def dtype(self, ctype: str) -> Any:
+        """A numpy dtype with the exact layout of a C struct (nested structs and arrays
+        included), so arrays of structs can be read and written without copies."""
+        return _numpy_dtype(self.ffi, self.ffi.typeof(ctype))
+
+    def array(self, ctype: str, n: int) -> tuple[Any, Any]:
+        """n zeroed C structs and a numpy view of them: (cdata, ndarray)."""
+        import numpy as np
+
+        c = self.ffi.new(f"{ctype}[{n}]")
+        view = np.frombuffer(self.ffi.buffer(c), dtype=self.dtype(ctype), count=n)
+        return c, view
+
     def bits(self, q_class: str) -> int:
         """Fractional bits of a Q class ('POS', 'COV', ...) in this configuration."""
         return int(self.cfg["q"]["GLOBAL_Q" if q_class == "GLOBAL" else "Q_" + q_class])
+
+
+_SCALARS = {"int8_t": "i1", "uint8_t": "u1", "int16_t": "i2", "uint16_t": "u2", "int32_t": "i4",
+            "uint32_t": "u4", "int64_t": "i8", "uint64_t": "u8", "char": "i1", "int": "i4",
+            "unsigned int": "u4", "_Bool": "u1", "short": "i2", "long": "i8"}
+
+
+def _numpy_dtype(ffi: Any, t: Any) -> Any:
+    import numpy as np
+
+    if t.kind == "primitive":
+        return np.dtype(_SCALARS[t.cname])
+    if t.kind == "array":
+        return np.dtype((_numpy_dtype(ffi, t.item), (t.length,)))
+    if t.kind == "struct":
+        names, formats, offsets = [], [], []
+        for name, f in t.fields:
+            names.append(name)
+            formats.append(_numpy_dtype(ffi, f.type))
+            offsets.append(f.offset)
+        return np.dtype({"names": names, "formats": formats, "offsets": offsets,
+                         "itemsize": ffi.sizeof(t)})
+    raise TypeError(f"no numpy layout for {t.cname}")
 
 
 _LOADED: dict[tuple[str, str], Firmware] = {}

@@ -37,19 +37,32 @@ class QConfig:
 
     q: dict[str, int]
     angle_deg: bool = False
+    odo_arc: bool = False       # ODO_MODEL_ARC: the arc model of 3.1
+    odo_nominal: bool = False   # ODO_PARAMS_NOMINAL: the uncalibrated parameters of 9.1
 
     @property
     def name(self) -> str:
-        """Directory name of this configuration under build/cfg/."""
+        """Directory name of this configuration under build/cfg/ (tools/cfgname.sh)."""
         short = {k: ("g" if k == "GLOBAL_Q" else k[2:].lower()) for k in self.q}
         parts = sorted(f"{short[k]}{v}" for k, v in self.q.items())
-        return "-".join(parts) + ("-deg" if self.angle_deg else "-rad")
+        return ("-".join(parts) + ("-deg" if self.angle_deg else "-rad")
+                + ("-arc" if self.odo_arc else "") + ("-nominal" if self.odo_nominal else ""))
 
     def defines(self) -> list[str]:
         """The -D flags that select this configuration in every C compile."""
         flags = [f"-D{k}={v}" for k, v in sorted(self.q.items())]
         flags.append(f"-DANGLE_UNIT_DEG={1 if self.angle_deg else 0}")
+        flags.append(f"-DODO_MODEL_ARC={1 if self.odo_arc else 0}")
+        flags.append(f"-DODO_PARAMS_NOMINAL={1 if self.odo_nominal else 0}")
         return flags
+
+    def make_args(self) -> list[str]:
+        """The make command-line arguments that select this configuration."""
+        args = [f"{k}={v}" for k, v in sorted(self.q.items())]
+        args.append("ANGLE_UNIT=" + ("deg" if self.angle_deg else "rad"))
+        args.append("ODO_MODEL=" + ("arc" if self.odo_arc else "segment"))
+        args.append("ODO_PARAMS=" + ("nominal" if self.odo_nominal else "calibrated"))
+        return args
 
     def bits(self, q_spec: str) -> int | None:
         """Fractional bits of a q spec from ranges.toml ('POS', 'COV+20', 'Q16', 'int')."""
@@ -77,24 +90,34 @@ def config_from_make(flags: list[str] | None = None, cc: str = "cc") -> QConfig:
     out = subprocess.run(cmd, check=True, capture_output=True, text=True).stdout
     macros = dict(re.findall(r"^#define (\w+) (.*)$", out, flags=re.M))
     q = {k: int(macros[k]) for k in Q_CLASSES}
-    return QConfig(q=q, angle_deg=int(macros.get("ANGLE_UNIT_DEG", "0")) != 0)
+    return QConfig(q=q, angle_deg=int(macros.get("ANGLE_UNIT_DEG", "0")) != 0,
+                   odo_arc=int(macros.get("ODO_MODEL_ARC", "0")) != 0,
+                   odo_nominal=int(macros.get("ODO_PARAMS_NOMINAL", "0")) != 0)
 
 
 def parse_q_overrides(pairs: list[str]) -> QConfig:
     """Build a configuration from 'Q_POS=28'-style pairs (and ANGLE_UNIT=deg)."""
     q = dict(DEFAULT_Q)
-    deg = False
+    opts = {"deg": False, "arc": False, "nominal": False}
     for p in pairs:
         k, _, v = p.partition("=")
         if k == "ANGLE_UNIT":
-            deg = v == "deg"
+            opts["deg"] = v == "deg"
         elif k == "ANGLE_UNIT_DEG":
-            deg = v not in ("", "0")
+            opts["deg"] = v not in ("", "0")
+        elif k == "ODO_MODEL":
+            opts["arc"] = v == "arc"
+        elif k == "ODO_MODEL_ARC":
+            opts["arc"] = v not in ("", "0")
+        elif k == "ODO_PARAMS":
+            opts["nominal"] = v == "nominal"
+        elif k == "ODO_PARAMS_NOMINAL":
+            opts["nominal"] = v not in ("", "0")
         elif k in q:
             q[k] = int(v)
         else:
             raise ValueError(f"unknown configuration key {k!r}")
-    return QConfig(q=q, angle_deg=deg)
+    return QConfig(q=q, angle_deg=opts["deg"], odo_arc=opts["arc"], odo_nominal=opts["nominal"])
 
 
 # --------------------------------------------------------------------------------------
@@ -268,6 +291,7 @@ def resolve(cfg: QConfig, entries: dict[str, Entry] | None = None) -> Resolved:
 def as_json(res: Resolved) -> dict[str, Any]:
     """The configuration as data for the Python tools (build/cfg/<name>/config.json)."""
     out: dict[str, Any] = {"name": res.cfg.name, "q": res.cfg.q, "angle_deg": res.cfg.angle_deg,
+                           "odo_arc": res.cfg.odo_arc, "odo_nominal": res.cfg.odo_nominal,
                            "ints": res.ints, "problems": res.problems, "entries": {}}
     for e in res.entries.values():
         d = {"kind": e.kind, "unit": e.unit, "q": e.q, "bits": res.cfg.bits(e.q),

@@ -1,0 +1,229 @@
+/* radio.c - the radio receiver (7.2.5.1): Manchester decoding, framing, validation; see radio.h. */
+#include "radio.h"
+
+/* The number of packet bits each command uses (bits 0 .. used - 1; the rest is reserved). */
+static const uint8_t used_bits[RADIO_CMD_COUNT] = {
+    8,  /* 0 stop */
+    40, /* 1 wheel speeds: 8 sign, 9-23, 24 sign, 25-39 */
+    8,  /* 2 odometry run clockwise */
+    8,  /* 3 odometry run counter-clockwise */
+    56, /* 4 go to position: 8-23 X, 24-39 Y, 40-54 orientation, 55 avoidance */
+    51, /* 5 global vision pose: 8-21 X, 22-35 Y, 36-50 orientation */
+    8,  /* 6 vision latency test */
+    56, /* 7 global vision obstacle: 8-23 number, 24-39 X, 40-55 Y */
+    9,  /* 8 square drive: 8 avoidance */
+    12, /* 9 sensor use: 8 compass, 9 accelerometer, 10 global, 11 local vision */
+};
+
+/* The data nibble of a raw byte, or -1 on a Manchester violation.  Chip pairs (7,6), (5,4),
+ * (3,2), (1,0), the first chip in the higher bit; "01" is 1, "10" is 0. */
+static int manchester_nibble(uint8_t raw)
+{
+    unsigned r = raw;
+    /* a valid pair has two different chips */
+    if (((r ^ (r >> 1)) & 0x55u) != 0x55u) {
+        return -1;
+    }
+    /* the data bit is the second (lower) chip of its pair: raw bits 6, 4, 2, 0 */
+    return (int)(((r >> 3) & 8u) | ((r >> 2) & 4u) | ((r >> 1) & 2u) | (r & 1u));
+}
+
+void radio_rx_init(radio_rx_t *rx)
+{
+    uint8_t i;
+    rx->sync = 0;
+    rx->have_nibble = 0;
+    rx->nibble = 0;
+    rx->count = 0;
+    for (i = 0; i < RADIO_PACKET_BYTES; i++) {
+        rx->buf[i] = 0;
+    }
+}
+
+void radio_stats_init(radio_stats_t *st)
+{
+    uint8_t i;
+    st->bytes = 0;
+    for (i = 0; i < RADIO_REASON_COUNT; i++) {
+        st->count[i] = 0;
+    }
+}
+
+int radio_rx_byte(radio_rx_t *rx, uint8_t raw, uint8_t packet[RADIO_PACKET_BYTES])
+{
+    int n = manchester_nibble(raw);
+    uint8_t byte, i;
+    if (n < 0) {
+        int in_packet = rx->sync != 0;
+        radio_rx_init(rx);
+        return in_packet ? RADIO_REASON_MANCHESTER : RADIO_REASON_NOISE;
+    }
+    if (rx->have_nibble == 0) {
+        rx->nibble = (uint8_t)n;
+        rx->have_nibble = 1;
+        return RADIO_NONE;
+    }
+    byte = (uint8_t)(((unsigned)rx->nibble << 4) | (unsigned)n);
+    if (rx->sync == 0) {
+        if (byte == K_RADIO_START_BYTE) {
+            rx->sync = 1;
+            rx->have_nibble = 0;
+            rx->nibble = 0;
+        } else {
+            rx->nibble = (uint8_t)n; /* slide the window by one nibble */
+        }
+        return RADIO_NONE;
+    }
+    rx->buf[rx->count] = byte;
+    rx->have_nibble = 0;
+    rx->nibble = 0;
+    if (rx->count < RADIO_PACKET_BYTES - 1) {
+        rx->count++;
+        return RADIO_NONE;
+    }
+    for (i = 0; i < RADIO_PACKET_BYTES; i++) {
+        packet[i] = rx->buf[i];
+    }
+    radio_rx_init(rx);
+    return RADIO_PACKET;
+}
+
+/* Packet bits first .. first + len - 1 as an unsigned number, MSB first (bit 0 is the MSB
+ * of byte 0).  1 <= len <= 16 and first + len <= 56, so the field lies in the three bytes
+ * first / 8 .. first / 8 + 2 <= 8. */
+static int32_t field(const uint8_t p[RADIO_PACKET_BYTES], unsigned first, unsigned len)
+{
+    unsigned b = first / 8u;
+    uint32_t w;
+    unsigned shift;
+    ASSERT(1u <= len && len <= 16u && first + len <= 56u, "radio field inside the packet");
+    w = ((uint32_t)p[b] << 16) | ((uint32_t)p[b + 1u] << 8) | (uint32_t)p[b + 2u];
+    shift = 24u - first % 8u - len;
+    return (int32_t)((w >> shift) & (((uint32_t)1 << len) - 1u));
+}
+
+/* 1 when every packet bit from `used` on is 0. */
+static int reserved_clear(const uint8_t p[RADIO_PACKET_BYTES], uint8_t used)
+{
+    uint8_t i = (uint8_t)(used / 8u); /* the byte of the first reserved bit */
+    unsigned acc = 0;
+    if (used % 8u != 0) {
+        acc = p[i] & (0xFFu >> (used % 8u)); /* its bits after the used ones */
+        i++;
+    }
+    for (; i < RADIO_PACKET_BYTES; i++) {
+        acc |= p[i];
+    }
+    return acc == 0;
+}
+
+/* A signed wheel speed: sign bit at `sign`, 15-bit magnitude after it. */
+static int32_t speed(const uint8_t p[RADIO_PACKET_BYTES], unsigned sign)
+{
+    int32_t m = field(p, sign + 1u, 15u);
+    return field(p, sign, 1u) != 0 ? -m : m;
+}
+
+int radio_parse(const uint8_t packet[RADIO_PACKET_BYTES], radio_cmd_t *cmd)
+{
+    radio_cmd_t c;
+    uint8_t op = packet[0];
+    if (op >= RADIO_CMD_COUNT) {
+        return RADIO_REASON_UNKNOWN_COMMAND;
+    }
+    if (!reserved_clear(packet, used_bits[op])) {
+        return RADIO_REASON_RESERVED_BITS;
+    }
+    c.cmd = op;
+    c.avoid = 0;
+    c.use_compass = 0;
+    c.use_accel = 0;
+    c.use_global_vision = 0;
+    c.use_local_vision = 0;
+    c.left_mm_s = 0;
+    c.right_mm_s = 0;
+    c.x_mm = 0;
+    c.y_mm = 0;
+    c.theta_decideg = 0;
+    c.number = 0;
+    switch (op) {
+    case RADIO_CMD_WHEEL_SPEEDS:
+        c.left_mm_s = speed(packet, 8u);
+        c.right_mm_s = speed(packet, 24u);
+        if (!IN_RANGE(RADIO_SPEED_MM_S, c.left_mm_s) || !IN_RANGE(RADIO_SPEED_MM_S, c.right_mm_s)) {
+            return RADIO_REASON_SPEED_RANGE;
+        }
+        break;
+    case RADIO_CMD_GOTO:
+        c.x_mm = field(packet, 8u, 16u);
+        c.y_mm = field(packet, 24u, 16u);
+        c.theta_decideg = field(packet, 40u, 15u);
+        c.avoid = (uint8_t)field(packet, 55u, 1u);
+        if (!IN_RANGE(RADIO_X_MM, c.x_mm) || !IN_RANGE(RADIO_Y_MM, c.y_mm)) {
+            return RADIO_REASON_OFF_FIELD;
+        }
+        if (!IN_RANGE(RADIO_THETA_DECIDEG, c.theta_decideg)) {
+            return RADIO_REASON_ANGLE_RANGE;
+        }
+        break;
+    case RADIO_CMD_VISION_POSE:
+        c.x_mm = field(packet, 8u, 14u);
+        c.y_mm = field(packet, 22u, 14u);
+        c.theta_decideg = field(packet, 36u, 15u);
+        if (!IN_RANGE(RADIO_X_MM, c.x_mm) || !IN_RANGE(RADIO_Y_MM, c.y_mm)) {
+            return RADIO_REASON_OFF_FIELD;
+        }
+        if (!IN_RANGE(RADIO_THETA_DECIDEG, c.theta_decideg)) {
+            return RADIO_REASON_ANGLE_RANGE;
+        }
+        break;
+    case RADIO_CMD_VISION_OBSTACLE:
+        c.number = field(packet, 8u, 16u);
+        c.x_mm = field(packet, 24u, 16u);
+        c.y_mm = field(packet, 40u, 16u);
+        if (!IN_RANGE(RADIO_OBSTACLE, c.number)) {
+            return RADIO_REASON_OBSTACLE_NUMBER;
+        }
+        if (!IN_RANGE(RADIO_X_MM, c.x_mm) || !IN_RANGE(RADIO_Y_MM, c.y_mm)) {
+            return RADIO_REASON_OFF_FIELD;
+        }
+        break;
+    case RADIO_CMD_SQUARE:
+        c.avoid = (uint8_t)field(packet, 8u, 1u);
+        break;
+    case RADIO_CMD_SENSOR_USE:
+        c.use_compass = (uint8_t)field(packet, 8u, 1u);
+        c.use_accel = (uint8_t)field(packet, 9u, 1u);
+        c.use_global_vision = (uint8_t)field(packet, 10u, 1u);
+        c.use_local_vision = (uint8_t)field(packet, 11u, 1u);
+        break;
+    default: /* stop, odometry runs, latency test: the command byte only */
+        break;
+    }
+    *cmd = c;
+    return RADIO_OK;
+}
+
+static void count_up(uint32_t *c)
+{
+    if (*c < UINT32_MAX) {
+        (*c)++;
+    }
+}
+
+int radio_receive(radio_rx_t *rx, radio_stats_t *st, uint8_t raw, radio_cmd_t *cmd)
+{
+    uint8_t packet[RADIO_PACKET_BYTES];
+    int r;
+    count_up(&st->bytes);
+    r = radio_rx_byte(rx, raw, packet);
+    if (r == RADIO_NONE) {
+        return RADIO_NONE;
+    }
+    if (r == RADIO_PACKET) {
+        r = radio_parse(packet, cmd);
+    }
+    ASSERT(RADIO_OK <= r && r < RADIO_REASON_COUNT, "radio outcome indexes the counters");
+    count_up(&st->count[r]);
+    return r;
+}
