@@ -5,6 +5,7 @@
 SHELL := /bin/bash
 include mk/config.mk
 include mk/build.mk
+include mk/target.mk
 
 SETUP_STAMP := $(TOP)/.tools/stamps/setup-ok
 VARIANT ?= host

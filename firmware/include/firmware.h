@@ -17,8 +17,11 @@
 #include "sensors.h"
 #include "drive.h"
 #include "hal.h"
-#include "hal_host.h"
 #include "radio.h"
 #include "vfh.h"
+
+#include "behaviour.h"
+#include "control.h"
+#include "hal_host.h"
 
 #endif /* IQP_FIRMWARE_H */

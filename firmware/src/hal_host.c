@@ -2,6 +2,20 @@
  * the tests, the simulator and the fuzzer through the binding (hal.h). */
 #include "hal_host.h"
 
+#include "IQmathLib.h"
+
+#ifdef IQP_CHECKED
+#include <stdio.h>
+#include <stdlib.h>
+
+/* The checked builds' trap (IQmathLib.h): an IQ narrowing that would wrap. */
+void iqp_trap(const char *what)
+{
+    fprintf(stderr, "iqp_trap: %s overflows int32\n", what);
+    abort();
+}
+#endif
+
 static fw_inputs_t host_inputs;
 static fw_outputs_t host_outputs;
 

@@ -1,0 +1,122 @@
+/*
+ * control.h - the 1 ms control tick (7.2.1) that wires the modules together.
+ *
+ *   sensing      encoders -> odometry (3.2.1); accelerometer -> collision (9.2); compass,
+ *                local vision words and radio bytes -> validated fixes and commands (7.2.4,
+ *                7.2.5.1)
+ *   world model  EKF prediction with the collision branch (10.3, 10.5), latency buffer (10.6),
+ *                corrections by compass, local vision and global vision (10.4, Table 10.1)
+ *   planning     the behaviour of the last command (behaviour.h): turn-drive-turn with VFH+
+ *                (11.2), the speed law (11.3), the latency test, or wheel speeds
+ *   drive        delta-angle or wheel-speed mode (7.2.8), ramped (2.14): the setpoints
+ *
+ * Sensor use (radio command 9) switches compass, accelerometer, global and local vision on and
+ * off; all are on after fw_init.  Every rejection of an input is counted (fw_counts_t and the
+ * module counters) and changes nothing else.
+ */
+#ifndef IQP_CONTROL_H
+#define IQP_CONTROL_H
+
+#include <stdint.h>
+
+#include "behaviour.h"
+#include "contracts.h"
+#include "ekf.h"
+#include "hal.h"
+#include "latency.h"
+#include "odometry.h"
+#include "radio.h"
+#include "sensors.h"
+#include "vfh.h"
+
+/* Reason codes of the control tick's own counters (fw_counts_t.count). */
+#define FW_REASON_ODO_JUMP 0       /* encoder change beyond K_ENC_DELTA_MAX: reading ignored */
+#define FW_REASON_ODO_RESYNC 1     /* encoder reference re-read: treated as a collision */
+#define FW_REASON_COMPASS_RANGE 2  /* compass word above 3599 */
+#define FW_REASON_LV_RANGE 3       /* local vision heading above 3599 */
+#define FW_REASON_LV_OFF_FIELD 4   /* local vision position off the field */
+#define FW_REASON_GV_IGNORED 5     /* global vision pose while global vision is off */
+#define FW_REASON_RADIO_OVERRUN 6  /* more than FW_RADIO_BYTES_MAX radio bytes in a tick */
+#define FW_REASON_ACCEL_RANGE 7    /* accelerometer word beyond +-2 g */
+#define FW_REASON_COUNT 8
+
+typedef struct {
+    uint32_t count[FW_REASON_COUNT];
+} fw_counts_t;
+
+typedef struct {
+    odo_enc_t enc;
+    ekf_t ekf;
+    lat_buf_t lat;
+    coll_t coll;
+    radio_rx_t rx;
+    radio_stats_t radio;
+    obstacles_t obs;
+    bhv_t bhv;
+    uint8_t use_compass, use_accel, use_global_vision, use_local_vision;
+    int32_t vl_mps, vr_mps; /* the ramped wheel-speed setpoints, Q_SPEED */
+    uint32_t tick;
+    fw_counts_t counts;
+} fw_t;
+
+/* Everything one tick decided, for the differential fuzzer and the debug log (7.2.5.3). */
+typedef struct {
+    uint32_t tick;
+    odo_delta_t odo;
+    int8_t odo_rc;
+    uint8_t collision;
+    uint8_t flushed;     /* the process noise was added this tick (10.5) */
+    pose_t motion;       /* the prediction's field-frame motion (latency buffer input) */
+    pose_t x_pred;       /* after the prediction (10.8, 4.8, 10.12-10.19) */
+    cov_t p_pred;
+    uint32_t noise_pulses_l, noise_pulses_r; /* accumulator after the prediction */
+    pose_t x_compass, x_lv; /* after the compass / local vision correction (if any) */
+    cov_t p_compass, p_lv;
+    uint16_t gv_gated_run; /* after the tick */
+    uint8_t fix_compass, fix_lv, fix_gv; /* the fixes used this tick */
+    angle_t z_compass;
+    pose_t z_lv, z_gv;   /* latency-compensated */
+    int32_t r_lv[3], r_gv[3]; /* variance widening of the latency spread */
+    uint8_t gated_compass, gated_lv, gated_gv; /* gate masks (bit 0 x, 1 y, 2 theta) */
+    uint8_t relocalised;
+    uint8_t planned;     /* the planner had a target this tick */
+    uint8_t avoid;       /* ... and used VFH+ */
+    int32_t goal_x_m, goal_y_m;
+    vfh_result_t vfh;    /* valid when avoid */
+    tdt_input_t plan;
+    uint8_t bhv_mode, tdt_phase;
+    bhv_output_t bhv;
+    int32_t target_l_mps, target_r_mps; /* before the ramp */
+    int8_t radio_result[FW_RADIO_BYTES_MAX];
+    uint8_t radio_cmd[FW_RADIO_BYTES_MAX]; /* command of an accepted packet, else 255 */
+    pose_t x;            /* after the tick */
+    cov_t p;
+    fw_outputs_t out;
+} fw_trace_t;
+
+/* The state between ticks (proven to be kept by fw_tick, proofs/iq_ranges/fw_tick). */
+#define FW_OK(fw)                                                                           \
+    (EKF_OK(&(fw)->ekf) && LAT_OK(&(fw)->lat) && RADIO_RX_OK(&(fw)->rx) &&                 \
+     BHV_OK(&(fw)->bhv) && IN_RANGE(WHEEL_SPEED, (fw)->vl_mps) &&                           \
+     IN_RANGE(WHEEL_SPEED, (fw)->vr_mps) && (fw)->coll.holdoff_ms <= K_COLLISION_HOLDOFF_MS)
+
+void fw_init(fw_t *fw, const pose_t *start, int32_t var_pos, int32_t var_theta)
+    REQUIRES(VALID(fw) && VALID(start) && POSE_OK(start))
+    REQUIRES(IN_RANGE(COV_DIAG, var_pos) && IN_RANGE(COV_DIAG, var_theta))
+    ASSIGNS(*fw)
+    ENSURES(FW_OK(fw));
+
+/* One 1 ms tick.  trace may be NULL. */
+void fw_tick(fw_t *fw, const fw_inputs_t *in, fw_outputs_t *out, fw_trace_t *trace)
+    REQUIRES(VALID(fw) && VALID(in) && VALID(out) && FW_OK(fw))
+    ASSIGNS(*fw, *out, *trace)
+    ENSURES(FW_OK(fw))
+    ENSURES(IN_RANGE(WHEEL_SPEED, out->vl_mps) && IN_RANGE(WHEEL_SPEED, out->vr_mps));
+
+/* n ticks with the given inputs (open loop): one call from Python per trajectory. */
+void fw_run(fw_t *fw, const fw_inputs_t *in, fw_outputs_t *out, fw_trace_t *trace, uint32_t n);
+
+/* One tick through the hardware layer: hal_read_inputs, fw_tick, hal_write_outputs. */
+void fw_step_hal(fw_t *fw);
+
+#endif /* IQP_CONTROL_H */

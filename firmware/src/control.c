@@ -1,0 +1,301 @@
+/* control.c - the 1 ms control tick (7.2.1); see control.h. */
+#include "control.h"
+
+#include "IQmathLib.h"
+#include "angle.h"
+#include "drive.h"
+#include "fxp.h"
+
+void fw_init(fw_t *fw, const pose_t *start, int32_t var_pos, int32_t var_theta)
+{
+    uint8_t i;
+    odo_enc_init(&fw->enc);
+    ekf_init(&fw->ekf, start, var_pos, var_theta);
+    lat_init(&fw->lat);
+    coll_init(&fw->coll);
+    radio_rx_init(&fw->rx);
+    radio_stats_init(&fw->radio);
+    for (i = 0; i < K_OBSTACLE_MAX; i++) {
+        fw->obs.pos[i].x_m = 0;
+        fw->obs.pos[i].y_m = 0;
+    }
+    fw->obs.valid = 0;
+    bhv_init(&fw->bhv);
+    fw->use_compass = fw->use_accel = fw->use_global_vision = fw->use_local_vision = 1;
+    fw->vl_mps = fw->vr_mps = 0;
+    fw->tick = 0;
+    for (i = 0; i < FW_REASON_COUNT; i++) {
+        fw->counts.count[i] = 0;
+    }
+}
+
+static void count(fw_t *fw, int reason)
+{
+    if (fw->counts.count[reason] < UINT32_MAX) {
+        fw->counts.count[reason]++;
+    }
+}
+
+/* A global-vision fix received this tick (the newest wins). */
+typedef struct {
+    uint8_t have;
+    pose_t z;
+} gv_fix_t;
+
+/* A validated command that is not a motion command: world model and sensor use. */
+static void world_command(fw_t *fw, const radio_cmd_t *cmd, gv_fix_t *gv)
+{
+    pose_t z;
+    switch (cmd->cmd) {
+    case RADIO_CMD_VISION_POSE:
+        if (!fw->use_global_vision) {
+            count(fw, FW_REASON_GV_IGNORED);
+        } else if (sensor_pose(cmd->x_mm, cmd->y_mm, cmd->theta_decideg, &z) == SENSOR_OK) {
+            gv->have = 1;
+            gv->z = z;
+        }
+        break;
+    case RADIO_CMD_VISION_OBSTACLE:
+        fw->obs.pos[cmd->number].x_m = sensor_mm_to_m(cmd->x_mm);
+        fw->obs.pos[cmd->number].y_m = sensor_mm_to_m(cmd->y_mm);
+        fw->obs.valid |= (uint32_t)1 << cmd->number;
+        break;
+    case RADIO_CMD_SENSOR_USE:
+        fw->use_compass = cmd->use_compass;
+        fw->use_accel = cmd->use_accel;
+        fw->use_global_vision = cmd->use_global_vision;
+        fw->use_local_vision = cmd->use_local_vision;
+        break;
+    default:
+        break;
+    }
+}
+
+/* The radio bytes of this tick: commands act at once, in order. */
+static void sense_radio(fw_t *fw, const fw_inputs_t *in, gv_fix_t *gv, fw_trace_t *tr)
+{
+    uint8_t i, n = in->radio_n;
+    radio_cmd_t cmd = {0};
+    if (n > FW_RADIO_BYTES_MAX) {
+        count(fw, FW_REASON_RADIO_OVERRUN);
+        n = FW_RADIO_BYTES_MAX;
+    }
+    for (i = 0; i < FW_RADIO_BYTES_MAX; i++) {
+        int r = RADIO_NONE;
+        uint8_t which = 255;
+        if (i < n) {
+            r = radio_receive(&fw->rx, &fw->radio, in->radio[i], &cmd);
+            if (r == RADIO_OK) {
+                which = cmd.cmd;
+                world_command(fw, &cmd, gv);
+                (void)bhv_command(&fw->bhv, &cmd, fw->ekf.x.x_m, fw->ekf.x.y_m,
+                                  angle_to_rad(fw->ekf.x.theta));
+            }
+        }
+        if (tr) {
+            tr->radio_result[i] = (int8_t)r;
+            tr->radio_cmd[i] = which;
+        }
+    }
+}
+
+/* Odometry and collision detection. */
+static int sense_motion(fw_t *fw, const fw_inputs_t *in, odo_delta_t *d, fw_trace_t *tr)
+{
+    int collision = 0;
+    int rc = odo_update(&fw->enc, in->enc_l, in->enc_r, d);
+    if (rc == ODO_REJECT_JUMP) {
+        count(fw, FW_REASON_ODO_JUMP);
+    } else if (rc == ODO_RESYNC) {
+        count(fw, FW_REASON_ODO_RESYNC);
+        collision = 1; /* the motion in between is unknown: as after a collision (10.19) */
+    }
+    if (fw->use_accel && in->accel_new) {
+        uint32_t rejected = fw->coll.rejected;
+        collision |= coll_update(&fw->coll, in->accel[0], in->accel[1]);
+        if (fw->coll.rejected != rejected) {
+            count(fw, FW_REASON_ACCEL_RANGE);
+        }
+    }
+    if (tr) {
+        tr->odo_rc = (int8_t)rc;
+        tr->collision = (uint8_t)collision;
+    }
+    return collision;
+}
+
+/* The corrections of this tick (Table 10.1), each fix moved to now (10.6). */
+static void correct(fw_t *fw, const fw_inputs_t *in, const gv_fix_t *gv, fw_trace_t *tr)
+{
+    angle_t zc;
+    pose_t z, zn;
+    int32_t rx[3];
+    uint32_t reloc = fw->ekf.stats.relocalisations;
+    if (fw->use_compass && in->compass_new) {
+        if (sensor_compass(in->compass_decideg, &zc) == SENSOR_OK) {
+            int g = ekf_correct_compass(&fw->ekf, zc, 0); /* latency K_LAT_COMPASS_MS = 0 */
+            if (tr) {
+                tr->fix_compass = 1;
+                tr->z_compass = zc;
+                tr->gated_compass = g == EKF_REJECT_GATE ? 4u : 0u;
+            }
+        } else {
+            count(fw, FW_REASON_COMPASS_RANGE);
+        }
+    }
+    if (tr) {
+        tr->x_compass = fw->ekf.x;
+        tr->p_compass = fw->ekf.p;
+    }
+    if (fw->use_local_vision && in->lv_new) {
+        int rc = sensor_pose(in->lv_x_mm, in->lv_y_mm, in->lv_theta_decideg, &z);
+        if (rc == SENSOR_OK) {
+            lat_compensate(&fw->lat, K_LAT_LV_MS, K_LAT_LV_JITTER_MS, &z, &zn, rx);
+            int mask = ekf_correct_pose(&fw->ekf, EKF_SENSOR_LOCAL_VISION, &zn, rx);
+            if (tr) {
+                tr->fix_lv = 1;
+                tr->z_lv = zn;
+                tr->r_lv[0] = rx[0];
+                tr->r_lv[1] = rx[1];
+                tr->r_lv[2] = rx[2];
+                tr->gated_lv = (uint8_t)mask;
+            }
+        } else {
+            count(fw, rc == SENSOR_REJECT_RANGE ? FW_REASON_LV_RANGE : FW_REASON_LV_OFF_FIELD);
+        }
+    }
+    if (tr) {
+        tr->x_lv = fw->ekf.x;
+        tr->p_lv = fw->ekf.p;
+    }
+    if (gv->have) {
+        lat_compensate(&fw->lat, K_LAT_GV_MS, K_LAT_GV_JITTER_MS, &gv->z, &zn, rx);
+        int mask = ekf_correct_pose(&fw->ekf, EKF_SENSOR_GLOBAL_VISION, &zn, rx);
+        if (tr) {
+            tr->fix_gv = 1;
+            tr->z_gv = zn;
+            tr->r_gv[0] = rx[0];
+            tr->r_gv[1] = rx[1];
+            tr->r_gv[2] = rx[2];
+            tr->gated_gv = (uint8_t)mask;
+        }
+    }
+    if (tr) {
+        tr->relocalised = fw->ekf.stats.relocalisations != reloc;
+    }
+}
+
+/* What the planner needs: distance and bearing of the target, and the direction to drive
+ * in (VFH+ when collision avoidance is on, else straight at the target). */
+static void plan(fw_t *fw, tdt_input_t *p, fw_trace_t *tr)
+{
+    int32_t gx, gy;
+    uint8_t avoid;
+    int has = bhv_goal(&fw->bhv, &gx, &gy, &avoid);
+    p->heading_rad = angle_to_rad(fw->ekf.x.theta);
+    p->goal_dist_m = p->goal_bearing_rad = p->steer_rad = p->free_dist_m = 0;
+    p->blocked = 0;
+    p->speed_mps = iq_narrow(fx_round_shift64((int64_t)fw->vl_mps + fw->vr_mps, 1));
+    if (has && avoid) {
+        vfh_result_t v;
+        vec2_t goal = {gx, gy};
+        vfh_evaluate(fw->ekf.x.x_m, fw->ekf.x.y_m, p->heading_rad, p->speed_mps, &goal, &fw->obs, &v);
+        p->goal_dist_m = fx_min(v.goal_dist_m, PLAN_DIST_MAX);
+        p->goal_bearing_rad = v.goal_bearing_rad;
+        p->steer_rad = v.heading_rad;
+        p->free_dist_m = fx_min(v.free_m, PLAN_DIST_MAX);
+        p->blocked = v.chosen < 0;
+        if (tr) {
+            tr->vfh = v;
+        }
+    } else if (has) {
+        int32_t dx = gx - fw->ekf.x.x_m, dy = gy - fw->ekf.x.y_m;
+        p->goal_dist_m = fx_min(iq_mag(dx, dy), PLAN_DIST_MAX);
+        p->goal_bearing_rad = iq_atan2(dy, dx, Q_ANGLE);
+        p->steer_rad = p->goal_bearing_rad;
+        p->free_dist_m = p->goal_dist_m;
+    }
+    if (tr) {
+        tr->planned = (uint8_t)has;
+        tr->avoid = (uint8_t)(has && avoid);
+        tr->goal_x_m = gx;
+        tr->goal_y_m = gy;
+        tr->plan = *p;
+    }
+}
+
+void fw_tick(fw_t *fw, const fw_inputs_t *in, fw_outputs_t *out, fw_trace_t *tr)
+{
+    odo_delta_t d;
+    pose_t motion;
+    gv_fix_t gv = {0};
+    tdt_input_t p;
+    bhv_output_t bo;
+    int32_t tl, tr_mps;
+    uint32_t flushes = fw->ekf.stats.noise_flushes;
+    if (tr) {
+        fw_trace_t zero = {0};
+        *tr = zero;
+        tr->tick = fw->tick;
+    }
+    /* sensing */
+    sense_radio(fw, in, &gv, tr);
+    int collision = sense_motion(fw, in, &d, tr);
+    /* world model */
+    ekf_predict(&fw->ekf, &d, collision, &motion);
+    lat_push(&fw->lat, &motion);
+    if (tr) {
+        tr->motion = motion;
+        tr->x_pred = fw->ekf.x;
+        tr->p_pred = fw->ekf.p;
+        tr->noise_pulses_l = fw->ekf.noise_pulses_l;
+        tr->noise_pulses_r = fw->ekf.noise_pulses_r;
+    }
+    correct(fw, in, &gv, tr);
+    /* planning */
+    plan(fw, &p, tr);
+    bhv_step(&fw->bhv, &p, &bo);
+    /* drive: delta-angle or wheel-speed mode (7.2.8), ramped (2.14) */
+    if (bo.wheel_mode) {
+        tl = bo.vl_mps;
+        tr_mps = bo.vr_mps;
+    } else {
+        drive_delta_angle(bo.v_mps, bo.dpsi_rad, &tl, &tr_mps);
+    }
+    fw->vl_mps = drive_ramp(fw->vl_mps, tl);
+    fw->vr_mps = drive_ramp(fw->vr_mps, tr_mps);
+    out->vl_mps = fw->vl_mps;
+    out->vr_mps = fw->vr_mps;
+    out->arrived = (fw->bhv.mode == BHV_GOTO) && fw->bhv.tdt.arrived;
+    fw->tick++;
+    if (tr) {
+        tr->odo = d;
+        tr->flushed = fw->ekf.stats.noise_flushes != flushes;
+        tr->bhv_mode = fw->bhv.mode;
+        tr->tdt_phase = fw->bhv.tdt.phase;
+        tr->bhv = bo;
+        tr->target_l_mps = tl;
+        tr->target_r_mps = tr_mps;
+        tr->x = fw->ekf.x;
+        tr->p = fw->ekf.p;
+        tr->gv_gated_run = fw->ekf.gv_gated_run;
+        tr->out = *out;
+    }
+}
+
+void fw_run(fw_t *fw, const fw_inputs_t *in, fw_outputs_t *out, fw_trace_t *trace, uint32_t n)
+{
+    uint32_t k;
+    for (k = 0; k < n; k++) {
+        fw_tick(fw, &in[k], &out[k], trace ? &trace[k] : (fw_trace_t *)0);
+    }
+}
+
+void fw_step_hal(fw_t *fw)
+{
+    fw_inputs_t in;
+    fw_outputs_t out;
+    hal_read_inputs(&in);
+    fw_tick(fw, &in, &out, (fw_trace_t *)0);
+    hal_write_outputs(&out);
+}
