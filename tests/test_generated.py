@@ -9,7 +9,8 @@ from pathlib import Path
 import pytest
 
 TOP = Path(__file__).resolve().parents[1]
-GENERATORS = ["gen_iqmath_n.py", "gen_iqmath_host.py", "gen_matrix.py", "gen_vfh_table.py"]
+GENERATORS = ["gen_iqmath_n.py", "gen_iqmath_host.py", "gen_matrix.py", "gen_vfh_table.py",
+              "gen_docs_ranges.py"]
 
 
 @pytest.mark.parametrize("gen", GENERATORS)
