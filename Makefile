@@ -37,13 +37,25 @@ print-cfg-dir:
 	@echo $(CFG_DIR)
 
 check-generated: $(SETUP_STAMP) ## fail if a checked-in generated file is stale
-	@$(PY) tools/gen_iqmath_n.py --check
+	@for g in gen_iqmath_n gen_iqmath_host gen_matrix gen_vfh_table gen_docs_ranges; do \
+	  $(PY) tools/$$g.py --check || exit 1; done
 
 test: $(SETUP_STAMP) build ## run the test suite (sets up what is missing first)
 	@$(PY) -m pytest -q tests $(PYTEST_ARGS)
+
+accuracy: $(SETUP_STAMP) build ## IQmath accuracy against mpmath (~5 min, 2 cores): docs/accuracy.md
+	@$(PY) tools/accuracy.py $(ACCURACY_ARGS)
+.PHONY: accuracy
 
 clean: ## remove build outputs
 	rm -rf build reports/prove
 
 distclean: clean ## also remove the installed tools and the Python environment
 	rm -rf .tools .venv
+
+# --- proofs (proofs/README.md) ----------------------------------------------------------
+PROVE_JOBS ?= $(shell nproc)
+prove: $(SETUP_STAMP) $(CFG_HDR) ## CBMC (LP64 and LP32) and Frama-C proofs of this configuration
+	@$(PY) proofs/tools/prove.py --jobs $(PROVE_JOBS) $(if $(ONLY),--only '$(ONLY)') \
+	  $(foreach v,$(Q_VARS) ANGLE_UNIT ODO_MODEL ODO_PARAMS,$(if $($(v)),$(v)=$($(v))))
+.PHONY: prove

@@ -1,12 +1,456 @@
-/* placeholder: replaced by the real implementation */
+/*
+ * iqmath.c - the out-of-line IQmath functions of IQmathLib.h, in portable C99.
+ *
+ * Rules this file keeps, so that it builds for 16-bit-int targets (C28x-like) and 32-bit
+ * ones (Cortex-M0) alike and stays analysable by CBMC and Frama-C WP:
+ *   - integer arithmetic only (no floating point, no libm, no __int128);
+ *   - explicit widths everywhere (never `int` arithmetic on values that may exceed 16 bits;
+ *     `int` only holds Q formats and loop counters, all < 128);
+ *   - no shift of a negative value, no signed overflow, no conversion of a negative value to
+ *     an unsigned type: magnitudes are taken with abs_u32() and handled unsigned;
+ *   - no unsigned wrap-around either, except where a comment says it is impossible and why
+ *     (so that CBMC's --unsigned-overflow-check can be switched on too);
+ *   - every loop has a constant trip count; no recursion, no allocation.
+ *
+ * Fixed-point formats used inside:
+ *   Qk        an unsigned integer v meaning v / 2^k (all internal values are magnitudes);
+ *   phase     a uint64_t p meaning p / 2^64 turns (one turn = 2 pi), i.e. angles modulo one
+ *             turn, exact for per-unit inputs;
+ *   Q63       values in [0, 1], 1.0 = 2^63 (fits uint64_t, products of two stay < 2^126).
+ *
+ * Accuracy (derived beside each step; measured in docs/accuracy.md): before the single final
+ * rounding, sin/cos are within 2^-59 of the truth and atan2 within 2^-53 rad (2^-55.6 turn),
+ * i.e. within 2^-24 LSB for every N, so the result is correctly rounded except within that
+ * margin of a rounding boundary (the header promises 2^-20 LSB).  The only exact ties are
+ * multiples of 1/8 turn in atan2PU at N <= 2; they round up, like every rounding here.
+ */
 #include "IQmathLib.h"
-int32_t iq_div(int32_t a, int32_t b, int q) { (void)q; return b ? a / b : 0; }
-int32_t iq_sqrt(int32_t a, int q) { (void)q; return a; }
-int32_t iq_mag(int32_t a, int32_t b) { return a + b; }
-int32_t iq_sin_q(int32_t a, int qi, int qo) { (void)qi; (void)qo; return a; }
-int32_t iq_cos_q(int32_t a, int qi, int qo) { (void)qi; (void)qo; return a; }
-void iq_sincos_q(int32_t a, int qi, int qo, int32_t *s, int32_t *c) { *s = iq_sin_q(a, qi, qo); *c = iq_cos_q(a, qi, qo); }
-int32_t iq_sin_pu(int32_t a, int q) { (void)q; return a; }
-int32_t iq_cos_pu(int32_t a, int q) { (void)q; return a; }
-int32_t iq_atan2(int32_t y, int32_t x, int q) { (void)q; return y + x; }
-int32_t iq_atan2_pu(int32_t y, int32_t x, int q) { (void)q; return y + x; }
+
+/* ---- constants ---------------------------------------------------------------------------- */
+
+#define U32_MASK UINT64_C(0xFFFFFFFF)
+#define Q63_ONE (UINT64_C(1) << 63)          /* 1.0 in Q63 */
+#define PHASE_QUARTER (UINT64_C(1) << 62)    /* 1/4 turn */
+#define PHASE_EIGHTH (UINT64_C(1) << 61)     /* 1/8 turn */
+#define PHASE_HALF (UINT64_C(1) << 63)       /* 1/2 turn */
+
+/* round(pi * 2^61) = floor(pi * 2^61) = 7244019458077122842 (< 2^63; the header's
+ * IQ_PI_CEIL uses ceil(pi * 2^61) = this + 1). */
+#define PI_Q61 UINT64_C(7244019458077122842)
+
+/* floor(2^128 / (2 pi)) as four 32-bit limbs, least significant first (value < 2^126).
+ * Truncating 1/(2 pi) after 128 fraction bits costs < |a| * 2^-128 turns, see
+ * phase_of_radians(). */
+static const uint32_t INV_2PI_LIMB[4] = {
+    UINT32_C(0x7D4D3770), UINT32_C(0x7F09D5F4), UINT32_C(0x9391054A), UINT32_C(0x28BE60DB)
+};
+
+/* Taylor coefficients in Q63, rounded to nearest: SIN_COEF[k] = 2^63 / (2k+1)!,
+ * COS_COEF[k] = 2^63 / (2k)!.  On |theta| <= pi/4 the first omitted terms are
+ * theta^21/21! < 2^-72 and theta^22/22! < 2^-77: negligible against 2^-63. */
+#define SIN_TERMS 10
+#define COS_TERMS 11
+static const uint64_t SIN_COEF[SIN_TERMS] = {
+    UINT64_C(9223372036854775808), UINT64_C(1537228672809129301), UINT64_C(76861433640456465),
+    UINT64_C(1830034134296583), UINT64_C(25417140754119), UINT64_C(231064915947),
+    UINT64_C(1481185359), UINT64_C(7053264), UINT64_C(25931), UINT64_C(76)
+};
+static const uint64_t COS_COEF[COS_TERMS] = {
+    UINT64_C(9223372036854775808), UINT64_C(4611686018427387904), UINT64_C(384307168202282325),
+    UINT64_C(12810238940076078), UINT64_C(228754266787073), UINT64_C(2541714075412),
+    UINT64_C(19255409662), UINT64_C(105798954), UINT64_C(440829), UINT64_C(1441), UINT64_C(4)
+};
+
+/* CORDIC angles as phases: ATAN_PHASE[i] = round(atan(2^-i) / (2 pi) * 2^64).  Entry 0 is
+ * exactly 1/8 turn.  Beyond i = 61 the entries and the shifted state are < 1 unit. */
+#define CORDIC_STEPS 62
+static const uint64_t ATAN_PHASE[CORDIC_STEPS] = {
+    UINT64_C(2305843009213693952), UINT64_C(1361218612134873190), UINT64_C(719230530580881038),
+    UINT64_C(365092647525521947), UINT64_C(183254791493294829), UINT64_C(91716730292036216),
+    UINT64_C(45869556482713130), UINT64_C(22936177926750895), UINT64_C(11468263948075831),
+    UINT64_C(5734153847876408), UINT64_C(2867079658191483), UINT64_C(1433540170878135),
+    UINT64_C(716770128161890), UINT64_C(358385069421298), UINT64_C(179192535378193),
+    UINT64_C(89596267772540), UINT64_C(44798133896700), UINT64_C(22399066949654),
+    UINT64_C(11199533474990), UINT64_C(5599766737515), UINT64_C(2799883368760),
+    UINT64_C(1399941684380), UINT64_C(699970842190), UINT64_C(349985421095),
+    UINT64_C(174992710548), UINT64_C(87496355274), UINT64_C(43748177637),
+    UINT64_C(21874088818), UINT64_C(10937044409), UINT64_C(5468522205), UINT64_C(2734261102),
+    UINT64_C(1367130551), UINT64_C(683565276), UINT64_C(341782638), UINT64_C(170891319),
+    UINT64_C(85445659), UINT64_C(42722830), UINT64_C(21361415), UINT64_C(10680707),
+    UINT64_C(5340354), UINT64_C(2670177), UINT64_C(1335088), UINT64_C(667544),
+    UINT64_C(333772), UINT64_C(166886), UINT64_C(83443), UINT64_C(41722), UINT64_C(20861),
+    UINT64_C(10430), UINT64_C(5215), UINT64_C(2608), UINT64_C(1304), UINT64_C(652),
+    UINT64_C(326), UINT64_C(163), UINT64_C(81), UINT64_C(41), UINT64_C(20), UINT64_C(10),
+    UINT64_C(5), UINT64_C(3), UINT64_C(1)
+};
+
+/* ---- small exact helpers ------------------------------------------------------------------ */
+
+/* Contracts of the helpers, for proofs that replace the calls by them (CBMC
+ * --replace-call-with-contract).  isqrt_rounded() is correct for every 64-bit m; its
+ * contract is stated for m <= 2^63 (the callers' range) so that RESULT^2 + RESULT fits. */
+static uint32_t abs_u32(int32_t v);
+static uint64_t round_shift(uint64_t v, int s)
+    REQUIRES(1 <= s && s <= 63)
+    ENSURES(RESULT <= (v >> s) + 1);
+static uint64_t mul_q63(uint64_t a, uint64_t b)
+    REQUIRES(a <= Q63_ONE && b <= Q63_ONE)
+    ENSURES(RESULT <= a && RESULT <= b);
+static uint64_t isqrt_rounded(uint64_t m)
+    REQUIRES(m <= Q63_ONE)
+    ENSURES(RESULT <= UINT64_C(3037000500)) /* round(sqrt(2^63)) */
+    ENSURES(RESULT * RESULT - RESULT < m || m == 0)
+    ENSURES(m <= RESULT * RESULT + RESULT);
+static int32_t q63_to_iq(uint64_t mag, int neg, int q)
+    REQUIRES(1 <= q && q <= 30)
+    ENSURES(-IQ_ONE(q) <= RESULT && RESULT <= IQ_ONE(q));
+
+/* |v| without overflow and without converting a negative value to unsigned:
+ * -(v + 1) is in [0, INT32_MAX] for every negative v, so |INT32_MIN| = 2^31 is exact. */
+static uint32_t abs_u32(int32_t v)
+{
+    return v >= 0 ? (uint32_t)v : (uint32_t)(-(v + 1)) + UINT32_C(1);
+}
+
+/* round(v / 2^s), halves rounded up, for 1 <= s <= 63.  Written as floor plus the first
+ * dropped bit so that nothing can wrap: the result is at most 2^(64-s). */
+static uint64_t round_shift(uint64_t v, int s)
+{
+    return (v >> s) + ((v >> (s - 1)) & UINT64_C(1));
+}
+
+/* floor(a * b / 2^63) for a, b <= 2^63 (Q63 values in [0, 1]), so the result is <= min(a, b).
+ * The 128-bit product is assembled from four 32x32->64 partial products (every partial
+ * product and every partial sum below is < 2^64, stated beside it). */
+static uint64_t mul_q63(uint64_t a, uint64_t b)
+{
+    uint64_t a_lo = a & U32_MASK, a_hi = a >> 32; /* a_hi <= 2^31 */
+    uint64_t b_lo = b & U32_MASK, b_hi = b >> 32; /* b_hi <= 2^31 */
+    uint64_t ll = a_lo * b_lo;                    /* < 2^64 */
+    uint64_t lh = a_lo * b_hi;                    /* < 2^63 */
+    uint64_t hl = a_hi * b_lo;                    /* < 2^63 */
+    uint64_t hh = a_hi * b_hi;                    /* <= 2^62 */
+    /* bits 32..95 of the product, split: three terms < 2^32 each, so mid < 3 * 2^32 */
+    uint64_t mid = (ll >> 32) + (lh & U32_MASK) + (hl & U32_MASK);
+    /* bits 64..127: the exact high half of a product <= 2^126, hence <= 2^62 */
+    uint64_t hi = hh + (lh >> 32) + (hl >> 32) + (mid >> 32);
+    /* bit 63 of the product is bit 31 of mid */
+    return (hi << 1) | ((mid >> 31) & UINT64_C(1));
+}
+
+/* round(sqrt(m)) as the integer r with r^2 - r < m <= r^2 + r (no ties exist: r^2 + r + 1/4
+ * is never an integer).  Digit-by-digit square root, one bit of the root per step, 32 steps
+ * for any 64-bit m: afterwards root = floor(sqrt(m)) and rem = m - root^2 <= 2 * root.
+ * Invariant of this classic bit-pair method: before the step with bit = 4^j (j = 31..0),
+ * root = R * 4^(j+1) with R = floor(sqrt(m) / 2^(j+1)) the root bits found so far, and
+ * rem = m - R^2 * 4^(j+1) >= 0.  Hence root <= sqrt(m) * 2^(j+1) < 2^(33+j) and
+ * root + bit < 2^63 + 2^60 (j <= 30; root = 0 at j = 31): no sum wraps. */
+static uint64_t isqrt_rounded(uint64_t m)
+{
+    uint64_t rem = m;
+    uint64_t root = 0;
+    uint64_t bit = UINT64_C(1) << 62;
+    int i;
+    for (i = 0; i < 32; i++) {
+        if (rem >= root + bit) {
+            rem -= root + bit;
+            root = (root >> 1) + bit;
+        } else {
+            root >>= 1;
+        }
+        bit >>= 2;
+    }
+    /* m > root^2 + root  <=>  rem > root: then root + 1 is the nearer integer */
+    return rem > root ? root + 1 : root;
+}
+
+/* A Q63 magnitude (negated if neg), rounded (halves up in magnitude) to an IQ number in Q(q).
+ * The clamp to 1.0 cannot trigger for kernel outputs (they are <= 2^63 by construction) but
+ * makes the range of the result a local fact: |RESULT| <= round(2^63 / 2^(63-q)) = 2^q. */
+static int32_t q63_to_iq(uint64_t mag, int neg, int q)
+{
+    int32_t r = (int32_t)round_shift(mag > Q63_ONE ? Q63_ONE : mag, 63 - q); /* <= 2^q */
+    return neg ? -r : r;
+}
+
+/* ---- division, square root, magnitude ------------------------------------------------------ */
+
+/* round(a * 2^q / b), ties away from zero, saturated.  On magnitudes: |a| * 2^q <= 2^61, so
+ * the dividend, the quotient (<= 2^61) and twice the remainder (< 2^32) fit uint64_t. */
+int32_t iq_div(int32_t a, int32_t b, int q)
+{
+    uint64_t num, den, quot, rem;
+    int neg;
+    if (b == 0) {
+        return a >= 0 ? INT32_MAX : INT32_MIN;
+    }
+    num = (uint64_t)abs_u32(a) << q; /* <= 2^31 * 2^30 */
+    den = (uint64_t)abs_u32(b);      /* 1 .. 2^31 */
+    quot = num / den;
+    rem = num % den;
+    if (2 * rem >= den) { /* the exact quotient's fraction is >= 1/2: round the magnitude up */
+        quot++;
+    }
+    neg = (a < 0) != (b < 0);
+    /* quot <= 2^61 + 1, so both signs are exact in int64_t before saturation */
+    return iq_sat64(neg ? -(int64_t)quot : (int64_t)quot);
+}
+
+/* round(sqrt(a * 2^q)); a * 2^q < 2^61, so the root is < 2^30.5 + 1 and fits int32_t. */
+int32_t iq_sqrt(int32_t a, int q)
+{
+    if (a <= 0) {
+        return 0;
+    }
+    return (int32_t)isqrt_rounded((uint64_t)(uint32_t)a << q);
+}
+
+/* round(sqrt(a^2 + b^2)), saturated: each square is <= 2^62, so the sum is <= 2^63 and its
+ * root <= 2^31.5 (above INT32_MAX only in the saturated corner). */
+int32_t iq_mag(int32_t a, int32_t b)
+{
+    uint64_t ua = abs_u32(a), ub = abs_u32(b);
+    uint64_t r = isqrt_rounded(ua * ua + ub * ub);
+    return r > (uint64_t)INT32_MAX ? INT32_MAX : (int32_t)r;
+}
+
+/* ---- sine and cosine ---------------------------------------------------------------------- */
+
+/* The phase of the radian angle a / 2^q_in: frac(a / 2^q_in / (2 pi)) * 2^64, for any int32
+ * a.  |a| times the 128-bit constant floor(2^128 / (2 pi)) is formed exactly in five 32-bit
+ * limbs (each step: limb * |a| + carry < 2^32 * 2^32, so it fits uint64_t); the integer turns
+ * are dropped and the 64 bits below the binary point kept:
+ *     phase = floor(|a| * C / 2^(64 + q_in)) mod 2^64.
+ * Error: truncating 1/(2 pi) costs |a| * 2^-128 * 2^(64 - q_in) < 2^-34 units and the floor
+ * < 1 unit, so the phase is within 1 + 2^-34 units of 2^-64 turn (2^-61.3 rad) of the truth.
+ * A negative angle has the negated phase (mod 2^64, written without wrapping). */
+static uint64_t phase_of_radians(int32_t a, int q_in)
+{
+    uint64_t m = abs_u32(a); /* <= 2^31 */
+    uint64_t prod[5];        /* 32-bit limbs of |a| * C, least significant first */
+    uint64_t carry = 0, p, phase;
+    int i;
+    for (i = 0; i < 4; i++) {
+        p = m * INV_2PI_LIMB[i] + carry; /* <= 2^31 * (2^32 - 1) + 2^32 < 2^64 */
+        prod[i] = p & U32_MASK;
+        carry = p >> 32; /* < 2^32 */
+    }
+    prod[4] = carry;
+    /* bits 64 + q_in .. 127 + q_in of the product, from limbs 2..4 (bits 64..159); the three
+     * pieces occupy the disjoint bit ranges [64-q_in, 64), [32-q_in, 64-q_in), [0, 32-q_in),
+     * and the bits of limb 4 above 2^q_in (whole turns) are masked off first. */
+    phase = ((prod[4] & ((UINT64_C(1) << q_in) - 1)) << (64 - q_in)) |
+            (prod[3] << (32 - q_in)) | (prod[2] >> q_in);
+    if (a < 0 && phase != 0) {
+        phase = (UINT64_MAX - phase) + 1; /* 2^64 - phase, in 1 .. 2^64 - 1 */
+    }
+    return phase;
+}
+
+/* The phase of a per-unit angle a / 2^q turns: only frac(a / 2^q) matters and it is
+ * represented exactly.  iq_frac() gives it in [0, 2^q) without converting a negative value,
+ * so shifting it up to 2^64 loses no bit. */
+static uint64_t phase_of_turns(int32_t a, int q)
+{
+    return (uint64_t)(uint32_t)iq_frac(a, q) << (64 - q);
+}
+
+/* sin(theta) for theta in [0, pi/4] (Q63), as a Q63 value in [0, 1/sqrt(2)].
+ * Horner in z = theta^2 on magnitudes: m_9 = 1/19!, m_k = 1/(2k+1)! - z * m_(k+1), then
+ * sin = theta * m_0.  Every m_k is positive: z * m_(k+1) <= 0.62 / ((2k+2)(2k+3)) * 1/(2k+1)!
+ * is far below 1/(2k+1)!, so no subtraction wraps.  Error: coefficient rounding (1/2 unit)
+ * plus the floor of each product (< 1 unit), damped by z <= 0.62 on the way down, keeps each
+ * m_k within 1.5 / (1 - 0.62) < 4 units; theta's own error (< 1.5 units) moves the result by
+ * < 3 more units.  Total < 8 * 2^-63. */
+static uint64_t sin_kernel(uint64_t theta)
+{
+    uint64_t z = mul_q63(theta, theta); /* <= (pi/4)^2 < 0.62 */
+    uint64_t m = SIN_COEF[SIN_TERMS - 1];
+    int k;
+    for (k = SIN_TERMS - 2; k >= 0; k--) {
+        m = SIN_COEF[k] - mul_q63(z, m);
+    }
+    return mul_q63(theta, m);
+}
+
+/* cos(theta) for theta in [0, pi/4] (Q63), as a Q63 value in [1/sqrt(2), 1]: the same scheme
+ * with m_10 = 1/20!, m_k = 1/(2k)! - z * m_(k+1), cos = m_0 (exactly 2^63 at theta = 0).
+ * Error < 4 units of the scheme plus < 2 units from theta's error: < 6 * 2^-63. */
+static uint64_t cos_kernel(uint64_t theta)
+{
+    uint64_t z = mul_q63(theta, theta);
+    uint64_t m = COS_COEF[COS_TERMS - 1];
+    int k;
+    for (k = COS_TERMS - 2; k >= 0; k--) {
+        m = COS_COEF[k] - mul_q63(z, m);
+    }
+    return m;
+}
+
+/* sin(phase), rounded to Q(q).  The phase is split into the nearest quarter turn and the
+ * rest, phase = quadrant/4 + delta with |delta| <= 1/8 turn, and
+ *   quadrant   0            1            2             3
+ *   sin        sin(delta)   cos(delta)   -sin(delta)   -cos(delta)
+ * where sin(delta) = -sin(|delta|) for delta < 0 and cos(delta) = cos(|delta|).  Exact
+ * quarter turns give delta = 0, so sin and cos of them come out exactly 0 and +-1. */
+static int32_t sin_of_phase(uint64_t phase, int q)
+{
+    uint64_t in_quadrant = phase & (PHASE_QUARTER - 1); /* distance past the quadrant start */
+    uint64_t delta;                                     /* |delta| in phase units, <= 2^61 */
+    uint64_t theta;                                     /* |delta| in radians, Q63 */
+    int quadrant = (int)(phase >> 62);
+    int delta_neg = 0;
+    if (in_quadrant >= PHASE_EIGHTH) { /* nearer the next quadrant (mod 4) */
+        delta = PHASE_QUARTER - in_quadrant;
+        delta_neg = 1;
+        quadrant = (quadrant + 1) & 3;
+    } else {
+        delta = in_quadrant;
+    }
+    /* theta = delta * 2^-64 * 2 pi rad = delta * pi in Q63 = floor(4 delta * PI_Q61 / 2^63):
+     * 4 delta <= 2^63, PI_Q61 < 2^63.  Error: < 1 unit (floor) + 4 delta * 0.5 / 2^63 <= 1/2
+     * unit (rounding of pi), i.e. < 1.5 * 2^-63 rad. */
+    theta = mul_q63(4 * delta, PI_Q61);
+    if ((quadrant & 1) == 0) {
+        return q63_to_iq(sin_kernel(theta), (quadrant == 2) != (delta_neg != 0), q);
+    }
+    return q63_to_iq(cos_kernel(theta), quadrant == 3, q);
+}
+
+/* cos(phase) = sin(phase + 1/4 turn); the addition is exact modulo one turn (written so that
+ * it does not wrap). */
+static int32_t cos_of_phase(uint64_t phase, int q)
+{
+    uint64_t shifted = phase < 3 * PHASE_QUARTER ? phase + PHASE_QUARTER
+                                                 : phase - 3 * PHASE_QUARTER;
+    return sin_of_phase(shifted, q);
+}
+
+/* Total error budget of every sine/cosine below: phase < 2^-61.3 rad, kernel < 8 * 2^-63,
+ * together < 2^-59 absolute, i.e. < 2^-29 LSB at Q30, plus the final rounding's 1/2 LSB. */
+int32_t iq_sin_q(int32_t a, int q_in, int q_out)
+{
+    return sin_of_phase(phase_of_radians(a, q_in), q_out);
+}
+
+int32_t iq_cos_q(int32_t a, int q_in, int q_out)
+{
+    return cos_of_phase(phase_of_radians(a, q_in), q_out);
+}
+
+/* One argument reduction (the expensive part for radians) for both. */
+void iq_sincos_q(int32_t a, int q_in, int q_out, int32_t *s, int32_t *c)
+{
+    uint64_t phase = phase_of_radians(a, q_in);
+    *s = sin_of_phase(phase, q_out);
+    *c = cos_of_phase(phase, q_out);
+}
+
+int32_t iq_sin_pu(int32_t a, int q)
+{
+    return sin_of_phase(phase_of_turns(a, q), q);
+}
+
+int32_t iq_cos_pu(int32_t a, int q)
+{
+    return cos_of_phase(phase_of_turns(a, q), q);
+}
+
+/* ---- arc tangent -------------------------------------------------------------------------- */
+
+/* atan(num / den) as a phase in [0, 1/8 turn], for 0 < num < den < 2^32.
+ * Both are first scaled by the same power of two so that den lies in [2^60, 2^61) (six
+ * conditional shifts of 32, 16, ..., 1 bits: at most 63 in all, each keeping den < 2^61).
+ * Then CORDIC vectoring on (x, y) = (den, num), with y kept as magnitude and sign: step i
+ * rotates by -sign(y) * atan(2^-i), i.e.
+ *     x += |y| >> i,   |y| = | |y| - (x >> i) |  (sign flips when x >> i is the larger),
+ *     z += sign(y) * atan(2^-i)  (as a phase).
+ * Bounds: |y| <= x throughout (|y'| <= max(|y|, x >> i) <= x <= x'), hence
+ * x' <= x (1 + 2^-i) and x < 2^61 * prod(1 + 2^-i) < 4.8 * 2^61 < 2^64; |z| <= sum of the
+ * table < 0.28 * 2^64 < 2^63, so the signed accumulator cannot overflow.
+ * Error: after 62 steps the remaining angle is < atan(2^-61); the truncations of the shifts
+ * add < 1 unit per step to x and y, which later rotations grow by at most the CORDIC gain
+ * 1.65, so y's error is < 62 * 1.65 * sqrt(2) < 145 units against x >= 2^60 * 1.64, an angle
+ * error < 2^-53.3 rad; the table's rounding adds < 31 units of 2^-64 turn.  In all
+ * < 2^-53 rad = 2^-55.6 turn: < 2^-25.6 LSB at Q30 (turns) and < 2^-24 LSB at Q29 (rad). */
+static uint64_t atan_phase_of_ratio(uint64_t num, uint64_t den)
+{
+    uint64_t x = den, y = num;
+    int y_neg = 0;
+    int64_t z = 0;
+    int step, i;
+    for (step = 32; step > 0; step /= 2) { /* steps 32, 16, 8, 4, 2, 1 */
+        if (x < (UINT64_C(1) << (61 - step))) {
+            x <<= step; /* < 2^61 */
+            y <<= step; /* y <= x */
+        }
+    }
+    for (i = 0; i < CORDIC_STEPS; i++) {
+        uint64_t dx = y >> i;
+        uint64_t dy = x >> i;
+        int rotate_neg = y_neg; /* the rotation follows the sign of y before the step */
+        x += dx;
+        if (y >= dy) {
+            y -= dy;
+        } else {
+            y = dy - y;
+            y_neg = !y_neg;
+        }
+        z = rotate_neg ? z - (int64_t)ATAN_PHASE[i] : z + (int64_t)ATAN_PHASE[i];
+    }
+    /* The exact angle is in [0, 1/8 turn]; z is within 2^-55 turn of it.  The clamp can only
+     * remove that error at the ends and keeps the range a local fact. */
+    if (z < 0) {
+        return 0;
+    }
+    return (uint64_t)z > PHASE_EIGHTH ? PHASE_EIGHTH : (uint64_t)z;
+}
+
+/* |atan2(y, x)| as a phase in [0, 1/2 turn]; the angle is negative iff y < 0 (and the
+ * magnitude is not 0).  Octant reduction on |x|, |y| (exact): with t = min/max,
+ *     angle = atan(t)              |y| <= |x|
+ *           = 1/4 - atan(t)        |y| >  |x|         (turns)
+ * then 1/2 - angle for x < 0.  Exact cases: y == 0 (0 or 1/2 turn), x == 0 (1/4 turn),
+ * |x| == |y| (1/8 or 3/8 turn) and atan2(0, 0) = 0. */
+static uint64_t atan2_phase_mag(int32_t y, int32_t x)
+{
+    uint64_t ax = abs_u32(x), ay = abs_u32(y);
+    int swap = ay > ax;
+    uint64_t num = swap ? ax : ay;
+    uint64_t den = swap ? ay : ax;
+    uint64_t angle; /* phase, <= 1/2 turn */
+    if (num == 0) {
+        angle = 0; /* also atan2(0, 0) */
+    } else if (num == den) {
+        angle = PHASE_EIGHTH;
+    } else {
+        angle = atan_phase_of_ratio(num, den); /* <= 1/8 turn */
+    }
+    if (swap) {
+        angle = PHASE_QUARTER - angle; /* in [1/8, 1/4] */
+    }
+    if (x < 0) {
+        angle = PHASE_HALF - angle; /* in [1/4, 1/2] */
+    }
+    return angle;
+}
+
+/* Radians: the phase magnitude p <= 2^63 becomes p * 2 pi / 2^64 = p * pi/4 in Q61, i.e.
+ * floor(p * PI_Q61 / 2^63) <= PI_Q61 (error < 1 + 1/2 unit of 2^-61 rad), rounded to Q(q);
+ * so |RESULT| <= round(PI_Q61 / 2^(61-q)) <= IQ_PI_CEIL(q). */
+int32_t iq_atan2(int32_t y, int32_t x, int q)
+{
+    uint64_t rad_q61 = mul_q63(atan2_phase_mag(y, x), PI_Q61);
+    int32_t r = (int32_t)round_shift(rad_q61, 61 - q); /* <= pi * 2^29 + 1 < 2^31 */
+    return y < 0 ? -r : r;
+}
+
+/* Turns in [0, 1): a negative angle -p becomes 1 - p (p in (0, 1/2]), then the phase is
+ * rounded to Q(q); a result that rounds to 1.0 wraps to 0. */
+int32_t iq_atan2_pu(int32_t y, int32_t x, int q)
+{
+    uint64_t p = atan2_phase_mag(y, x);
+    uint64_t turns = (y < 0 && p != 0) ? (UINT64_MAX - p) + 1 : p; /* 2^64 - p: no wrap */
+    uint64_t r = round_shift(turns, 64 - q);                         /* <= 2^q */
+    return r >= (UINT64_C(1) << q) ? 0 : (int32_t)r;
+}
