@@ -44,12 +44,12 @@ from typing import Any
 import numpy as np
 
 from reference import angles as ra
+from reference import drive as rd
 from reference import ekf as re
 from reference import odometry as ro
 from reference import radio as rr
 from reference import sensors as rs
 from reference.backend import F64, MP, Backend
-from reference.latency import Motions
 from reference.params import Params
 
 FLOAT_SLACK = 1e-3  # LSB: float64 rounding of the reference, far above its real size
@@ -101,7 +101,13 @@ class Checker:
         self.units: dict[str, float] = {}
         self.violations: list[Violation] = []
         self.near: dict[str, int] = {}
+        self.n_bad: dict[str, int] = {}
         self.n = 0
+        # the (tick, world) of every element of the arrays compared now (check() flattens
+        # ticks x worlds into one batch); None: elements are worlds of tick `tick`
+        self.at: tuple[np.ndarray, np.ndarray] | None = None
+        # keep=True: every error array is kept, in call order (the float64 / mpmath cross-check)
+        self.keep: dict[str, list[np.ndarray]] | None = None
         self.d_turn = abs(2 * fw.k("angle_half") - 2 * math.pi * 2 ** self.q["ANGLE"])
 
     # --- bookkeeping -------------------------------------------------------------------------
@@ -121,9 +127,13 @@ class Checker:
         self.max_err[name] = max(self.max_err.get(name, 0.0), m)
         self.max_phys[name] = max(self.max_phys.get(name, 0.0), m * lsb)
         self.units[name] = lsb
-        for w in np.nonzero(err > bound)[0]:
-            if len(self.violations) < 50:
-                self.violations.append(Violation(tick, int(w), name, float(err[w]), float(bound[w])))
+        if self.keep is not None:
+            self.keep.setdefault(name, []).append(np.array(err, dtype=float))
+        bad = np.nonzero(err > bound)[0]
+        self.n_bad[name] = self.n_bad.get(name, 0) + int(bad.size)
+        for w in bad[: max(0, 50 - len(self.violations))]:
+            t, wo = (int(self.at[0][w]), int(self.at[1][w])) if self.at is not None else (tick, int(w))
+            self.violations.append(Violation(t, wo, name, float(err[w]), float(bound[w])))
 
     def _exact(self, name: str, got: np.ndarray, want: np.ndarray, tick: int) -> None:
         bad = np.asarray(got) != np.asarray(want)
@@ -229,128 +239,415 @@ def predict_budget(fw: Any, lsb: dict[str, float], a13: np.ndarray, a23: np.ndar
     return e, E
 
 
-def world_streams(rec: Any) -> list[tuple[bytes, np.ndarray]]:
-    """Per world: the raw radio byte stream and, per byte, the tick it arrived in."""
+# --- the run, in two parts ----------------------------------------------------------------------
+#
+# Every stage is compared with the exact function of the firmware's own previous stage, so the
+# comparisons of different ticks are independent of each other: check() runs the few
+# sequential, integer parts (the radio receiver, encoder validation, collision detection, the
+# sensor-use switches, the window sums of the latency buffer) tick by tick, and then every
+# stage of every tick of every world in one flat batch of T x B lanes (the float64 fast
+# path; the same code runs with mpmath on any subset of lanes).
+
+@dataclasses.dataclass
+class Prepared:
+    """The sequential, exact part of a run, (T, B) arrays."""
+
+    T: int
+    B: int
+    use: dict[str, np.ndarray]        # compass, accel, lv (after the tick's radio bytes)
+    gv: dict[str, np.ndarray]         # have, x, y, th: the global-vision fix the firmware must use
+    accepted: np.ndarray              # some radio command was accepted this tick
+    dn: np.ndarray                    # (T, B, 2) validated pulse changes
+    rc: np.ndarray
+    hit: np.ndarray                   # collision (accelerometer or resync)
+    windows: dict[tuple[int, int], tuple[np.ndarray, np.ndarray, np.ndarray]]  # motion sums, ints
+    obstacles: list[list[tuple[int, int, int, int]]]  # per world: (tick, number, x_mm, y_mm)
+    prev: tuple[np.ndarray, ...] | None = None  # the state before each tick (_prev, _prev_phase)
+
+
+def _radio(C: Checker, rec: Any, p: Params, prep: dict[str, Any], sample: int = 1) -> None:
+    """What each world's radio bytes make the firmware do, and every byte's outcome and
+    command, exactly.
+
+    The reference receiver (rr.receive, byte by byte) runs over the whole stream of every
+    world that got raw bytes or sensor-use commands, and of every `sample`-th world of the
+    rest (all of them with sample=1).  For the others the simulator's log stands in: each
+    queued frame with the outcome rr.receive gives it from an idle receiver (a receiver that
+    has completed a frame is idle, so a stream of whole frames decodes frame by frame), which
+    the sampled worlds confirm on every run."""
     T, B = rec.inputs.shape
-    out = []
-    for w in range(B):
-        n = rec.inputs["radio_n"][:, w].astype(int)
-        data = bytearray()
-        ticks = []
-        for t in range(T):
-            data.extend(int(x) for x in rec.inputs["radio"][t, w, : n[t]])
-            ticks.extend([t] * n[t])
-        out.append((bytes(data), np.array(ticks, dtype=np.int64)))
+    inp, tr = rec.inputs, rec.traces
+    nmax = FW_RADIO
+    n = np.minimum(inp["radio_n"].astype(np.int64), nmax)
+    cum = np.cumsum(n, axis=0)
+    total = cum[-1] if T else np.zeros(B, dtype=np.int64)
+    exp_r = np.full((T, B, nmax), -1, dtype=np.int64)
+    exp_c = np.full((T, B, nmax), 255, dtype=np.int64)
+    code = {name: i for i, name in enumerate(rr.REASONS)}
+    use = {k: np.ones((T, B), dtype=bool) for k in ("compass", "accel", "lv")}
+    gv = {"have": np.zeros((T, B), dtype=bool), "x": np.zeros((T, B), dtype=np.int64),
+          "y": np.zeros((T, B), dtype=np.int64), "th": np.zeros((T, B), dtype=np.int64)}
+    accepted = np.zeros((T, B), dtype=bool)
+    obstacles: list[list[tuple[int, int, int, int]]] = [[] for _ in range(B)]
+    log = getattr(rec, "radio_log", None)
+    full = np.ones(B, dtype=bool)
+    if log is not None:
+        full = log.raw.copy()
+        full[::max(1, sample)] = True
+        for w in range(B):
+            if any(o.reason == "ok" and o.fields["cmd"] == 9 for _, o in log.frames[w]):
+                full[w] = True
+
+    def outcome(w: int, index: int, o: rr.Outcome, use_gv: bool) -> bool:
+        """Apply one outcome at stream index `index` of world w; returns use_gv after it."""
+        t = int(np.searchsorted(cum[:, w], index, side="right"))
+        s = index - int(cum[t, w] - n[t, w])
+        exp_r[t, w, s] = code[o.reason]
+        if o.reason != "ok":
+            return use_gv
+        f = o.fields
+        exp_c[t, w, s] = f["cmd"]
+        accepted[t, w] = True
+        if f["cmd"] == 5 and use_gv and rs.pose_ok(f["x_mm"], f["y_mm"], f["theta_decideg"], p):
+            gv["have"][t, w] = True  # the newest fix of the tick wins
+            gv["x"][t, w], gv["y"][t, w], gv["th"][t, w] = f["x_mm"], f["y_mm"], f["theta_decideg"]
+        elif f["cmd"] == 7:
+            obstacles[w].append((t, f["number"], f["x_mm"], f["y_mm"]))
+        elif f["cmd"] == 9:
+            use_gv = bool(f["use_global_vision"])
+            use["compass"][t:, w] = bool(f["use_compass"])
+            use["accel"][t:, w] = bool(f["use_accel"])
+            use["lv"][t:, w] = bool(f["use_local_vision"])
+        return use_gv
+
+    slot = np.arange(nmax)[None, :]
+    for w in np.nonzero(full & (total > 0))[0]:
+        data = inp["radio"][:, w][slot < n[:, w, None]]
+        use_gv = True
+        for o in rr.receive(bytes(data.astype(np.uint8))):
+            use_gv = outcome(int(w), o.index, o, use_gv)
+    if log is not None:
+        for w in np.nonzero(~full)[0]:
+            for index, o in log.frames[w]:
+                if index < total[w]:
+                    outcome(int(w), index, o, True)
+        rows = log.gv_rows()
+        rows = rows[~full[rows[:, 0]] & (rows[:, 1] < total[rows[:, 0]])] if rows.size else rows
+        if rows.size:
+            w, idx = rows[:, 0], rows[:, 1]
+            big = int(total.max()) + 1
+            keys = (cum.T + (np.arange(B) * big)[:, None]).ravel()
+            t = np.searchsorted(keys, w * big + idx, side="right") - w * T
+            s = idx - (cum[t, w] - n[t, w])
+            exp_r[t, w, s] = code["ok"]
+            exp_c[t, w, s] = 5
+            accepted[t, w] = True
+            ok = rs.pose_ok(rows[:, 2], rows[:, 3], rows[:, 4], p)
+            gv["have"][t[ok], w[ok]] = True
+            gv["x"][t[ok], w[ok]], gv["y"][t[ok], w[ok]], gv["th"][t[ok], w[ok]] = rows[ok, 2], rows[ok, 3], rows[ok, 4]
+    got_r = tr["radio_result"].astype(np.int64)
+    got_c = np.where(got_r == -1, 255, tr["radio_cmd"].astype(np.int64))
+    bad = np.any((got_r != exp_r) | (got_c != exp_c), axis=2)
+    C.at = _at(T, B)
+    C._exact("radio.outcome", bad.ravel(), np.zeros(T * B, dtype=bool), 0)
+    C.at = None
+    C.near["radio.reference_worlds"] = int(np.sum(full))
+    prep.update(use=use, gv=gv, accepted=accepted, obstacles=obstacles)
+
+
+FW_RADIO = 8  # FW_RADIO_BYTES_MAX (hal.h); checked against the binding in check()
+
+
+def _at(T: int, B: int) -> tuple[np.ndarray, np.ndarray]:
+    return np.repeat(np.arange(T), B), np.tile(np.arange(B), T)
+
+
+class WindowSums:
+    """reference.latency.Motions.between for precomputed windows: the same sums of the
+    firmware's per-tick motions (exact integers), taken from cumulative sums over the run."""
+
+    def __init__(self, sums: dict[tuple[int, int], tuple[Any, Any, Any]]) -> None:
+        self.sums = sums
+
+    def between(self, older: int, newer: int) -> tuple[Any, Any, Any]:
+        return self.sums[(older, newer)]
+
+
+def motion_windows(motion: Any, cap: int, windows: list[tuple[int, int]]
+                   ) -> dict[tuple[int, int], tuple[np.ndarray, np.ndarray, np.ndarray]]:
+    """For every tick t (after its push) and window (older, newer): the integer sums of
+    Motions.between(older, newer), the history clipped to the last `cap` ticks."""
+    T, B = motion.shape
+    cs = {}
+    for k in ("x_m", "y_m", "theta"):
+        c = np.zeros((T + 1, B), dtype=np.int64)
+        np.cumsum(motion[k].astype(np.int64), axis=0, out=c[1:])
+        cs[k] = c
+    t = np.arange(T)
+    nn = np.minimum(t + 1, cap)
+    out = {}
+    for older, newer in windows:
+        lo = t + 1 - np.minimum(older, nn)
+        hi = t + 1 - np.minimum(newer, nn)
+        out[(older, newer)] = tuple(cs[k][hi] - cs[k][lo] for k in ("x_m", "y_m", "theta"))
     return out
 
 
-def check(rec: Any, fw: Any, p: Params, b: Backend | None = None) -> Result:
-    """Compare a whole recorded run (sim.Record with traces) with the reference."""
+def prepare(C: Checker, rec: Any, fw: Any, p: Params, radio_sample: int = 1) -> Prepared:
+    """The sequential part of check(); records the exact comparisons it makes into C."""
     T, B = rec.traces.shape
-    C = Checker(fw, p, b)
-    bk = C.b
     tr, inp = rec.traces, rec.inputs
+    prep: dict[str, Any] = {}
+    _radio(C, rec, p, prep, radio_sample)
     enc = rs.Encoders(B, p)
     coll = rs.Collisions(B, p)
-    # radio: the reference receiver over each world's whole stream, outcomes per tick
-    streams = world_streams(rec)
-    outcomes: list[dict[int, list[rr.Outcome]]] = []
-    for data, ticks in streams:
-        per: dict[int, list[rr.Outcome]] = {}
-        for o in rr.receive(data):
-            per.setdefault(int(ticks[o.index]), []).append(o)
-        outcomes.append(per)
-    use = {k: np.ones(B, dtype=bool) for k in ("compass", "accel", "gv", "lv")}
-    motions = Motions(B, p, bk)
-    prev = (rec.start["x_m"], rec.start["y_m"], rec.start["theta"])
-    prev_pose = np.zeros(B, dtype=tr["x"].dtype)
-    prev_pose["x_m"], prev_pose["y_m"], prev_pose["theta"] = prev
-    prev_cov = np.zeros(B, dtype=tr["p"].dtype)
-    for k in COV:
-        prev_cov[k] = rec.start[k]
-    prev_pl, prev_pr = rec.start["noise_pulses_l"], rec.start["noise_pulses_r"]
-    prev_run = rec.start["gv_gated_run"]
-    code = {name: i for i, name in enumerate(rr.REASONS)}
+    dn = np.zeros((T, B, 2), dtype=np.int64)
+    rc = np.zeros((T, B), dtype=np.int64)
+    hit = np.zeros((T, B), dtype=bool)
+    raw = np.stack([inp["enc_l"], inp["enc_r"]], axis=2)
+    use_accel = prep["use"]["accel"] & (inp["accel_new"] != 0)
     for t in range(T):
-        row, x = tr[t], inp[t]
-        # --- radio bytes: every outcome and command, exactly --------------------------
-        gv = {"have": np.zeros(B, dtype=bool), "x": np.zeros(B, dtype=np.int64),
-              "y": np.zeros(B, dtype=np.int64), "th": np.zeros(B, dtype=np.int64)}
-        for w in range(B):
-            want = [(code[o.reason], o.fields.get("cmd", 255) if o.reason == "ok" else 255)
-                    for o in outcomes[w].get(t, [])]
-            got = [(int(r), int(c)) for r, c in zip(row["radio_result"][w], row["radio_cmd"][w])
-                   if r != -1]
-            C._exact("radio.outcome", np.array([got != want]), np.array([False]), t)
-            for o in outcomes[w].get(t, []):
-                if o.reason != "ok":
-                    continue
-                f = o.fields
-                if f["cmd"] == 5 and use["gv"][w] and rs.pose_ok(f["x_mm"], f["y_mm"], f["theta_decideg"], p):
-                    gv["have"][w] = True
-                    gv["x"][w], gv["y"][w], gv["th"][w] = f["x_mm"], f["y_mm"], f["theta_decideg"]
-                if f["cmd"] == 9:
-                    use["compass"][w], use["accel"][w] = bool(f["use_compass"]), bool(f["use_accel"])
-                    use["gv"][w], use["lv"][w] = bool(f["use_global_vision"]), bool(f["use_local_vision"])
-        # --- encoders and collisions, exactly -------------------------------------------
-        dn, rc = enc.step(np.stack([x["enc_l"], x["enc_r"]], axis=1))
-        C._exact("odo.pulses", np.stack([row["odo"]["dn_l"], row["odo"]["dn_r"]], 1), dn, t)
-        C._exact("odo.rc", row["odo_rc"], rc, t)
-        hit = coll.step(x["accel"][:, 0], x["accel"][:, 1], use["accel"] & (x["accel_new"] != 0))
-        C._exact("collision", row["collision"].astype(bool), hit | (rc == rs.RESYNC), t)
-        # --- odometry ---------------------------------------------------------------------
-        inc = (ro.step_arc if p.cfg.odo_arc else ro.step_segment)(dn[:, 0], dn[:, 1], p, bk)
-        o = row["odo"]
-        C._cmp("odo.dl", o["dl_m"], inc.dl, 0.5 + 1e-7, "POS", t)
-        C._cmp("odo.dr", o["dr_m"], inc.dr, 0.5 + 1e-7, "POS", t)
-        C._cmp("odo.dtheta", o["dtheta"], inc.dtheta, 0.5 + 1e-7, "ANGLE", t)
-        C._cmp("odo.dx", o["dx_m"], inc.dx, 0.57, "POS", t)
-        C._cmp("odo.dy", o["dy_m"], inc.dy, 1 + 2 ** -9, "POS", t)
-        # --- prediction, from the firmware's previous state and increments --------------
-        st = C.state_from(prev_pose, prev_cov, prev_pl, prev_pr, prev_run)
-        fw_inc = ro.Increment(C.real(o["dl_m"], "POS"), C.real(o["dr_m"], "POS"), C.real(o["dx_m"], "POS"),
-                              C.real(o["dy_m"], "POS"), C.real(o["dtheta"], "ANGLE"), C.real(o["ds_m"], "POS"))
-        collision = row["collision"].astype(bool)
-        st_pred, info = re.predict(st, fw_inc, o["dn_l"].astype(np.int64), o["dn_r"].astype(np.int64),
-                                   collision, p, bk)
-        C._exact("predict.flush", row["flushed"].astype(bool), info.flushed, t)
-        C._exact("predict.pulses", np.stack([row["noise_pulses_l"], row["noise_pulses_r"]], 1),
-                 np.stack([st_pred.pulses_l, st_pred.pulses_r], 1), t)
-        e, E = predict_budget(fw, C.lsb, bk.to_float(info.a13), bk.to_float(info.a23))
-        all_w = np.ones(B, dtype=bool)
-        C.cmp_state("predict", st_pred, row["x_pred"], row["p_pred"], e, E, t, all_w, st.th)
-        C._cmp("predict.motion_x", row["motion"]["x_m"], info.motion_x, 0.5 + 2 ** -14, "POS", t)
-        C._cmp("predict.motion_y", row["motion"]["y_m"], info.motion_y, 0.5 + 2 ** -14, "POS", t)
-        motions.push(C.real(row["motion"]["x_m"], "POS"), C.real(row["motion"]["y_m"], "POS"),
-                     C.real(row["motion"]["theta"], "ANGLE"))
-        # --- corrections, each from the firmware's state before it ----------------------
-        zero3 = np.zeros((B, 3)), np.zeros((B, 3, 3))
-        have_c = use["compass"] & (x["compass_new"] != 0) & rs.compass_ok(x["compass_decideg"], p)
-        C._exact("fix.compass", row["fix_compass"].astype(bool), have_c, t)
-        st_c = C.state_from(row["x_pred"], row["p_pred"], row["noise_pulses_l"], row["noise_pulses_r"], prev_run)
-        zc = bk.arr(x["compass_decideg"].astype(np.int64)) * bk.pi / 1800
-        C._cmp("fix.compass.z", row["z_compass"], zc, 0.5 + 1e-6, "ANGLE", t, have_c)
-        zc_fw = C.real(row["z_compass"], "ANGLE")
-        st_c2, ec, Ec = C.correct_stage("compass", st_c, [(2, zc_fw)], [0, 0, bk.const(p.v("r_compass"))],
-                                        row["gated_compass"].astype(np.int64), have_c, t, *zero3)
-        C.cmp_state("compass", st_c2, row["x_compass"], row["p_compass"], ec, Ec, t, have_c, st_c.th)
-        have_l = use["lv"] & (x["lv_new"] != 0) & rs.pose_ok(x["lv_x_mm"].astype(np.int64), x["lv_y_mm"].astype(np.int64),
-                                                           x["lv_theta_decideg"].astype(np.int64), p)
-        C._exact("fix.lv", row["fix_lv"].astype(bool), have_l, t)
-        _pose_stage(C, "lv", row, x["lv_x_mm"], x["lv_y_mm"], x["lv_theta_decideg"], have_l, motions,
-                    p.i("lat_lv_ms"), p.i("lat_lv_jitter_ms"), row["x_compass"], row["p_compass"],
-                    row["x_lv"], row["p_lv"], row["z_lv"], row["r_lv"], row["gated_lv"], prev_run, t)
-        C._exact("fix.gv", row["fix_gv"].astype(bool), gv["have"], t)
-        _pose_stage(C, "gv", row, gv["x"], gv["y"], gv["th"], gv["have"], motions,
-                    p.i("lat_gv_ms"), p.i("lat_gv_jitter_ms"), row["x_lv"], row["p_lv"],
-                    row["x"], row["p"], row["z_gv"], row["r_gv"], row["gated_gv"], prev_run, t)
-        prev_pose, prev_cov = row["x"], row["p"]
-        prev_pl, prev_pr, prev_run = row["noise_pulses_l"], row["noise_pulses_r"], row["gv_gated_run"]
+        dn[t], rc[t] = enc.step(raw[t])
+        hit[t] = coll.step(inp["accel"][t, :, 0], inp["accel"][t, :, 1], use_accel[t]) | (rc[t] == rs.RESYNC)
+    C.at = _at(T, B)
+    C._exact("odo.pulses", np.stack([tr["odo"]["dn_l"], tr["odo"]["dn_r"]], 2).reshape(T * B, 2),
+             dn.reshape(T * B, 2), 0)
+    C._exact("odo.rc", tr["odo_rc"].ravel(), rc.ravel(), 0)
+    C._exact("collision", tr["collision"].astype(bool).ravel(), hit.ravel(), 0)
+    C.at = None
+    wins = []
+    for name in ("lv", "gv"):
+        lat, jit = p.i(f"lat_{name}_ms"), p.i(f"lat_{name}_jitter_ms")
+        wins += [(lat, 0), (lat + jit, lat - jit)]
+    windows = motion_windows(tr["motion"], p.i("lat_buf_len") - 1, wins)
+    return Prepared(T, B, prep["use"], prep["gv"], prep["accepted"], dn, rc, hit, windows,
+                    prep["obstacles"])
+
+
+def _prev(rec: Any) -> tuple[np.ndarray, np.ndarray, np.ndarray, np.ndarray, np.ndarray, np.ndarray]:
+    """The firmware's state before each tick: the start, then the trace of the tick before."""
+    tr = rec.traces
+    T, B = tr.shape
+    pose = np.empty((T, B), dtype=tr["x"].dtype)
+    cov = np.empty((T, B), dtype=tr["p"].dtype)
+    pose[1:], cov[1:] = tr["x"][:-1], tr["p"][:-1]
+    pose[0]["x_m"], pose[0]["y_m"], pose[0]["theta"] = rec.start["x_m"], rec.start["y_m"], rec.start["theta"]
+    for k in COV:
+        cov[0][k] = rec.start[k]
+    pl = np.concatenate([rec.start["noise_pulses_l"][None], tr["noise_pulses_l"][:-1]]).astype(np.int64)
+    pr = np.concatenate([rec.start["noise_pulses_r"][None], tr["noise_pulses_r"][:-1]]).astype(np.int64)
+    run = np.concatenate([rec.start["gv_gated_run"][None], tr["gv_gated_run"][:-1]]).astype(np.int64)
+    out = np.zeros((T, B, 2), dtype=np.int64)
+    out[1:, :, 0], out[1:, :, 1] = tr["out"]["vl_mps"][:-1], tr["out"]["vr_mps"][:-1]
+    return pose, cov, pl, pr, run, out
+
+
+def _prev_phase(rec: Any) -> tuple[np.ndarray, np.ndarray]:
+    tr = rec.traces
+    mode = np.zeros(tr.shape, dtype=np.int64)
+    phase = np.zeros(tr.shape, dtype=np.int64)
+    mode[1:], phase[1:] = tr["bhv_mode"][:-1], tr["tdt_phase"][:-1]
+    return mode, phase
+
+
+def _lanes(prep: Prepared, idx: Any) -> tuple[Any, np.ndarray]:
+    """A gather over the flat T x B lanes: a view for a slice, a copy for an index array."""
+    T, B = prep.T, prep.B
+    f = lambda a: a.reshape((T * B,) + a.shape[2:])[idx]  # noqa: E731
+    flat = np.arange(T * B)[idx]
+    return f, flat
+
+
+def stages(C: Checker, rec: Any, prep: Prepared, idx: Any, fw: Any, p: Params) -> None:
+    """Every floating-point stage of the flat lanes idx (a slice or indices into T x B,
+    tick-major)."""
+    B = prep.B
+    bk = C.b
+    f, flat = _lanes(prep, idx)
+    C.at = (flat // B, flat % B)
+    row, x = f(rec.traces), f(rec.inputs)
+    if prep.prev is None:
+        prep.prev = _prev(rec) + _prev_phase(rec)
+    ppose, pcov, ppl, ppr, prun, pout, prev_mode, prev_phase = (f(a) for a in prep.prev)
+    n = len(flat)
+    # --- odometry ---------------------------------------------------------------------------
+    dn = f(prep.dn)
+    inc = (ro.step_arc if p.cfg.odo_arc else ro.step_segment)(dn[:, 0], dn[:, 1], p, bk)
+    o = row["odo"]
+    C._cmp("odo.dl", o["dl_m"], inc.dl, 0.5 + 1e-7, "POS", 0)
+    C._cmp("odo.dr", o["dr_m"], inc.dr, 0.5 + 1e-7, "POS", 0)
+    C._cmp("odo.dtheta", o["dtheta"], inc.dtheta, 0.5 + 1e-7, "ANGLE", 0)
+    C._cmp("odo.dx", o["dx_m"], inc.dx, 0.57, "POS", 0)
+    C._cmp("odo.dy", o["dy_m"], inc.dy, 1 + 2 ** -9, "POS", 0)
+    # --- prediction, from the firmware's previous state and increments ----------------------
+    st = C.state_from(ppose, pcov, ppl, ppr, prun)
+    fw_inc = ro.Increment(C.real(o["dl_m"], "POS"), C.real(o["dr_m"], "POS"), C.real(o["dx_m"], "POS"),
+                          C.real(o["dy_m"], "POS"), C.real(o["dtheta"], "ANGLE"), C.real(o["ds_m"], "POS"))
+    collision = row["collision"].astype(bool)
+    st_pred, info = re.predict(st, fw_inc, o["dn_l"].astype(np.int64), o["dn_r"].astype(np.int64),
+                               collision, p, bk)
+    C._exact("predict.flush", row["flushed"].astype(bool), info.flushed, 0)
+    C._exact("predict.pulses", np.stack([row["noise_pulses_l"], row["noise_pulses_r"]], 1),
+             np.stack([st_pred.pulses_l, st_pred.pulses_r], 1), 0)
+    e, E = predict_budget(fw, C.lsb, bk.to_float(info.a13), bk.to_float(info.a23))
+    C.cmp_state("predict", st_pred, row["x_pred"], row["p_pred"], e, E, 0, np.ones(n, dtype=bool), st.th)
+    C._cmp("predict.motion_x", row["motion"]["x_m"], info.motion_x, 0.5 + 2 ** -14, "POS", 0)
+    C._cmp("predict.motion_y", row["motion"]["y_m"], info.motion_y, 0.5 + 2 ** -14, "POS", 0)
+    # --- which fixes the firmware must use (exact, every lane) --------------------------------
+    have_c = f(prep.use["compass"]) & (x["compass_new"] != 0) & rs.compass_ok(x["compass_decideg"], p)
+    C._exact("fix.compass", row["fix_compass"].astype(bool), have_c, 0)
+    have_l = f(prep.use["lv"]) & (x["lv_new"] != 0) & rs.pose_ok(
+        x["lv_x_mm"].astype(np.int64), x["lv_y_mm"].astype(np.int64), x["lv_theta_decideg"].astype(np.int64), p)
+    C._exact("fix.lv", row["fix_lv"].astype(bool), have_l, 0)
+    have_g = f(prep.gv["have"])
+    C._exact("fix.gv", row["fix_gv"].astype(bool), have_g, 0)
+    # where no fix is used the corrections leave the state alone (exact)
+    none = ~(have_c | have_l | have_g)
+    for a, b2 in (("x_pred", "x"), ("p_pred", "p")):
+        same = np.array([row[a][k] == row[b2][k] for k in row[a].dtype.names]).all(axis=0)
+        C._exact("correct.none", none & ~same, np.zeros(n, dtype=bool), 0)
+    # --- the corrections, on the lanes that have a fix -----------------------------------------
+    sel = np.nonzero(~none)[0]
+    if sel.size:
+        _corrections(C, rec, prep, flat[sel], fw, p)
+        C.at = (flat // B, flat % B)
+    # --- planner input, drive and the outputs ----------------------------------------------
+    _drive_stage(C, row, pout, prev_mode, prev_phase, f(prep.accepted), fw, p)
+    C.at = None
+
+
+def _corrections(C: Checker, rec: Any, prep: Prepared, idx: np.ndarray, fw: Any, p: Params) -> None:
+    """Compass, local and global vision corrections (Table 10.1) of the lanes idx, each from
+    the firmware's state before it."""
+    B = prep.B
+    bk = C.b
+    f, flat = _lanes(prep, idx)
+    C.at = (flat // B, flat % B)
+    row, x = f(rec.traces), f(rec.inputs)
+    prun = f(prep.prev[4])
+    n = len(flat)
+    zero3 = np.zeros((n, 3)), np.zeros((n, 3, 3))
+    have_c = f(prep.use["compass"]) & (x["compass_new"] != 0) & rs.compass_ok(x["compass_decideg"], p)
+    st_c = C.state_from(row["x_pred"], row["p_pred"], row["noise_pulses_l"], row["noise_pulses_r"], prun)
+    zc = bk.arr(x["compass_decideg"].astype(np.int64)) * bk.pi / 1800
+    C._cmp("fix.compass.z", row["z_compass"], zc, 0.5 + 1e-6, "ANGLE", 0, have_c)
+    zc_fw = C.real(row["z_compass"], "ANGLE")
+    st_c2, ec, Ec = C.correct_stage("compass", st_c, [(2, zc_fw)], [0, 0, bk.const(p.v("r_compass"))],
+                                    row["gated_compass"].astype(np.int64), have_c, 0, *zero3)
+    C.cmp_state("compass", st_c2, row["x_compass"], row["p_compass"], ec, Ec, 0, have_c, st_c.th)
+    win = WindowSums({k: tuple(C.real(f(a), "ANGLE" if i == 2 else "POS") for i, a in enumerate(v))
+                      for k, v in prep.windows.items()})
+    have_l = f(prep.use["lv"]) & (x["lv_new"] != 0) & rs.pose_ok(
+        x["lv_x_mm"].astype(np.int64), x["lv_y_mm"].astype(np.int64), x["lv_theta_decideg"].astype(np.int64), p)
+    _pose_stage(C, "lv", row, x["lv_x_mm"], x["lv_y_mm"], x["lv_theta_decideg"], have_l, win,
+                p.i("lat_lv_ms"), p.i("lat_lv_jitter_ms"), row["x_compass"], row["p_compass"],
+                row["x_lv"], row["p_lv"], row["z_lv"], row["r_lv"], row["gated_lv"], prun, 0)
+    gv = {k: f(v) for k, v in prep.gv.items()}
+    _pose_stage(C, "gv", row, gv["x"], gv["y"], gv["th"], gv["have"], win,
+                p.i("lat_gv_ms"), p.i("lat_gv_jitter_ms"), row["x_lv"], row["p_lv"],
+                row["x"], row["p"], row["z_gv"], row["r_gv"], row["gated_gv"], prun, 0)
+
+
+def _drive_stage(C: Checker, row: Any, pout: np.ndarray, prev_mode: np.ndarray, prev_phase: np.ndarray,
+                 accepted: np.ndarray, fw: Any, p: Params) -> None:
+    """The planner's goal distance and bearing, the arrival decision, the wheel-speed targets
+    of the delta-angle mode and the ramped setpoints, and the arrived flag.
+
+    Budgets: goal distance 0.5 LSB_p (iq_mag correctly rounded; the cap PLAN_DIST_MAX exact);
+    bearing 0.5 + 2^-20 LSB_a (iq_atan2), compared modulo 2 pi (a bearing of +pi may round to
+    -pi); delta-angle mode 1.05 LSB_s (tests/test_drive.py: omega and the half-speed each
+    rounded once, the clamp uses the half again); wheel mode and ramp exact.
+    The arrival decision (goal distance <= K_GOAL_TOL_POS ends the turn and drive phases) is
+    discrete, judged on goto ticks without a new command: staying in turn/drive is a
+    disagreement where the reference distance is below K_GOAL_TOL_POS - eps_arrive, leaving
+    them where it is beyond K_GOAL_CAPTURE + eps_arrive (between the two the passed-the-target
+    rule decides from the bearing), eps_arrive = 0.5 LSB_p (the goal distance's rounding)."""
+    b, L = C.b, C.lsb
+    lib = fw.lib
+    pl = row["plan"]
+    planned = row["planned"].astype(bool)
+    avoid = row["avoid"].astype(bool)
+    gx = np.where(avoid, row["vfh"]["goal_x_m"], row["goal_x_m"])
+    gy = np.where(avoid, row["vfh"]["goal_y_m"], row["goal_y_m"])
+    # the clamp of the goal into the reachable rectangle (VFH+), exact
+    (wx0, wx1), (wy0, wy1) = fw.range("vfh_wall_x"), fw.range("vfh_wall_y")
+    C._exact("plan.goal_clamp", np.where(avoid[:, None], np.stack([row["vfh"]["goal_x_m"], row["vfh"]["goal_y_m"]], 1), 0),
+             np.where(avoid[:, None], np.stack([np.clip(row["goal_x_m"], wx0, wx1),
+                                                 np.clip(row["goal_y_m"], wy0, wy1)], 1), 0), 0)
+    dx = C.real(gx.astype(np.int64) - row["x"]["x_m"].astype(np.int64), "POS")
+    dy = C.real(gy.astype(np.int64) - row["x"]["y_m"].astype(np.int64), "POS")
+    dist = b.sqrt(dx * dx + dy * dy)
+    cap = b.const(lib.PLAN_DIST_MAX) * b.const(L["POS"])
+    C._cmp("plan.goal_dist", pl["goal_dist_m"], b.where(dist > cap, cap, dist), 0.5, "POS", 0, planned)
+    bear = b.atan2(dy, dx)
+    dbear = ra.diff(C.real(pl["goal_bearing_rad"], "ANGLE"), bear, b)
+    # VFH+ computes the bearing at Q29 and rounds it (tests/test_vfh.py): 0.5 + 0.52 2^(a-29)
+    bound = np.where(avoid, 0.5 + 0.52 * 2.0 ** (C.q["ANGLE"] - 29), 0.5 + 2 ** -20)
+    C._cmp("plan.goal_bearing", np.zeros(len(dbear)), dbear, bound,
+           "ANGLE", 0, planned & (dist > 0))
+    # the arrival decision (11.2): turn/drive -> align where the goal is within tolerance
+    moving = lambda ph: (ph == lib.TDT_TURN) | (ph == lib.TDT_DRIVE)  # noqa: E731
+    after = np.asarray(row["tdt_phase"])
+    goto = row["bhv_mode"] == lib.BHV_GOTO
+    judged = planned & goto & (prev_mode == lib.BHV_GOTO) & ~accepted & moving(prev_phase)
+    eps = (0.5 + FLOAT_SLACK) * L["POS"]
+    df = b.to_float(dist)
+    tol, capture = lib.K_GOAL_TOL_POS * L["POS"], lib.K_GOAL_CAPTURE * L["POS"]
+    stayed = judged & moving(after)
+    C._exact("plan.arrive", stayed & (df <= tol - eps), np.zeros(len(df), dtype=bool), 0)
+    C._exact("plan.arrive", judged & ~stayed & (df > capture + eps), np.zeros(len(df), dtype=bool), 0)
+    C.near["plan.arrive"] = C.near.get("plan.arrive", 0) + int(np.sum(judged & (np.abs(df - tol) <= eps)))
+    # drive: delta-angle or wheel mode (7.2.8), ramp (2.14)
+    bo = row["bhv"]
+    wheel = bo["wheel_mode"].astype(bool)
+    vl, vr = rd.delta_angle(C.real(bo["v_mps"], "SPEED"), C.real(bo["dpsi_rad"], "ANGLE"), p, b)
+    C._cmp("drive.target_l", row["target_l_mps"], vl, 1.05, "SPEED", 0, ~wheel)
+    C._cmp("drive.target_r", row["target_r_mps"], vr, 1.05, "SPEED", 0, ~wheel)
+    C._exact("drive.wheel_mode", np.where(wheel[:, None], np.stack([row["target_l_mps"], row["target_r_mps"]], 1), 0),
+             np.where(wheel[:, None], np.stack([bo["vl_mps"], bo["vr_mps"]], 1), 0), 0)
+    for side, k in (("l", 0), ("r", 1)):
+        want = rd.ramp(C.real(pout[:, k], "SPEED"), C.real(row[f"target_{side}_mps"], "SPEED"), p, b)
+        C._cmp(f"out.v{side}", row["out"][f"v{side}_mps"], want, 0.0, "SPEED", 0)
+    arrived = goto & (row["tdt_phase"] == lib.TDT_DONE)
+    C._exact("out.arrived", row["out"]["arrived"].astype(bool), arrived, 0)
+
+
+def check(rec: Any, fw: Any, p: Params, b: Backend | None = None, chunk: int = 1 << 16,
+          radio_sample: int = 1) -> Result:
+    """Compare a whole recorded run (sim.Record with traces) with the reference.
+    radio_sample: the byte-by-byte reference receiver runs on every radio_sample-th world
+    (and every world with raw bytes); 1: on all (see _radio)."""
+    assert fw.lib.FW_RADIO_BYTES_MAX == FW_RADIO
+    T, B = rec.traces.shape
+    C = Checker(fw, p, b)
+    prep = prepare(C, rec, fw, p, radio_sample)
+    N = T * B
+    for s in range(0, N, chunk):
+        stages(C, rec, prep, slice(s, min(N, s + chunk)), fw, p)
     return C.result(T, B)
 
 
+def cross_check(rec: Any, fw: Any, p: Params, idx: np.ndarray, dps: int = 50,
+                prep: Prepared | None = None) -> dict[str, float]:
+    """The float64 fast path against mpmath at `dps` digits on the flat lanes idx: for every
+    quantity, the largest difference of the two error measures (LSB).  Each must stay below
+    FLOAT_SLACK, else the fast path's verdicts cannot be trusted (tests/test_fuzz.py)."""
+    out: dict[str, float] = {}
+    runs = []
+    for bk in (F64(), MP(dps)):
+        C = Checker(fw, p, bk)
+        pr = prep or prepare(Checker(fw, p), rec, fw, p)
+        C.keep = {}
+        stages(C, rec, pr, np.asarray(idx, dtype=np.int64), fw, p)
+        runs.append(C.keep)
+    for name, errs in runs[0].items():
+        d = [float(np.max(np.abs(a - m))) if a.size else 0.0 for a, m in zip(errs, runs[1][name])]
+        out[name] = max(d) if d else 0.0
+    return out
+
+
 def _pose_stage(C: Checker, name: str, row: Any, xmm: Any, ymm: Any, th: Any, have: np.ndarray,
-                motions: Motions, lat: int, jit: int, pose_in: Any, cov_in: Any, pose_out: Any,
+                motions: Any, lat: int, jit: int, pose_in: Any, cov_in: Any, pose_out: Any,
                 cov_out: Any, z_fw: Any, r_fw: Any, gated: Any, run: Any, t: int) -> None:
     from reference import latency as rl
 

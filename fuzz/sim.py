@@ -21,6 +21,14 @@ What is simulated, and what the firmware reads (exactly its raw inputs, fw_input
 * local vision (9.4) and compass (7.2.4.2, 20 Hz) words with their noise and latency;
 * radio commands sent by the test or fuzzer (any command of 7.2.5.1, or raw bytes).
 
+Speed (docs/fuzz.md): everything per tick is a numpy operation over the B worlds, and one
+call into the firmware (fw_batch_run, firmware/src/host_batch.c) writes the tick's outputs and
+traces straight into the Record; radio queues are per-world byte rings; global-vision frames
+are assembled from per-field tables of the reference encoder (reference/radio.py), checked
+equal to rr.command_frame by tests/test_fuzz.py.  Every frame the simulator queues is logged
+with the outcome the reference receiver gives it (Record.radio_log), so the differential
+runner can run the byte-by-byte reference receiver on a sample of the worlds only.
+
 Deterministic from the seed.  Everything physical comes from the reference parameters
 (ranges.toml), except what describes the world rather than the robot (the slip level, the
 sensor periods), which are arguments.
@@ -29,7 +37,7 @@ from __future__ import annotations
 
 import dataclasses
 import math
-from collections import deque
+from functools import lru_cache
 from typing import Any, Iterable
 
 import numpy as np
@@ -91,6 +99,48 @@ class Record:
     collided: np.ndarray       # (T, B) bool: a step was refused
     gv_truth: np.ndarray       # (T, B, 3): the true pose a global-vision fix completing this tick was taken at (nan if none)
     start: dict[str, np.ndarray]  # the firmware's EKF state before the first tick (integers, (B,))
+    # What the simulator put on each world's radio (RadioLog), or None: not recorded
+    radio_log: "RadioLog | None" = None
+    obstacles: np.ndarray | None = None  # (B, n, 2) true obstacle centres, m (nan: none)
+
+
+RING = 4096  # bytes of radio queue per world
+
+
+@dataclasses.dataclass
+class RadioLog:
+    """Every frame the simulator queued, by world, with the reference receiver's outcome of
+    that frame from an idle receiver (rr.receive), at the stream index of its last byte.
+    raw[w]: world w also got bytes that are not whole frames (send_raw), so only the
+    byte-by-byte receiver over the whole stream tells what the firmware must do."""
+
+    raw: np.ndarray                                   # (B,) bool
+    frames: list[list[tuple[int, "rr.Outcome"]]]      # send(): (stream index, outcome)
+    gv: list[np.ndarray]                              # chunks of (world, index, x, y, th) rows
+
+    def gv_rows(self) -> np.ndarray:
+        return np.concatenate(self.gv) if self.gv else np.zeros((0, 5), dtype=np.int64)
+
+
+@lru_cache(maxsize=None)
+def _gv_tables() -> tuple[np.ndarray, np.ndarray, np.ndarray, np.ndarray]:
+    """Per-field packet tables of command 5 built with the reference encoder (the fields use
+    disjoint bits, so a packet is the OR of its fields' packets), and the Manchester code of
+    every byte (rr.manchester_encode).  Positions on the field only (what the simulator sends)."""
+    lim = rr.default_limits()
+    tabs = []
+    for name, n in (("x_mm", lim.field_x_mm + 1), ("y_mm", lim.field_y_mm + 1), ("theta_decideg", 3600)):
+        tabs.append(np.array([list(rr.encode_packet(5, **{name: v})) for v in range(n)], dtype=np.uint8))
+    man = np.array([list(rr.manchester_encode(bytes([v]))) for v in range(256)], dtype=np.uint8)
+    return tabs[0], tabs[1], tabs[2], man
+
+
+def gv_frames(x_mm: np.ndarray, y_mm: np.ndarray, th: np.ndarray) -> np.ndarray:
+    """rr.command_frame(5, x_mm=.., y_mm=.., theta_decideg=..) for arrays of fixes: (n, 20) bytes."""
+    tx, ty, tt, man = _gv_tables()
+    pkt = tx[x_mm] | ty[y_mm] | tt[th]
+    start = np.full((len(pkt), 1), rr.default_limits().start_byte, dtype=np.uint8)
+    return man[np.concatenate([start, pkt], axis=1)].reshape(len(pkt), -1)
 
 
 class Sim:
@@ -120,31 +170,69 @@ class Sim:
         self.hist = np.zeros((HISTORY, B, 3))
         self.hist[:] = np.stack([self.x, self.y, self.th], axis=1)
         self.tick = 0
-        self.radio: list[deque[int]] = [deque() for _ in range(B)]
-        self.gv_pending: list[deque[tuple[int, np.ndarray]]] = [deque() for _ in range(B)]
+        # radio: one byte ring per world (head: next byte to send, tail: end), the number of
+        # bytes ever queued (stream index of the next byte), and what was queued (RadioLog)
+        self.ring = np.zeros((B, RING), dtype=np.uint8)
+        self.head = np.zeros(B, dtype=np.int64)
+        self.tail = np.zeros(B, dtype=np.int64)
+        self.log = RadioLog(np.zeros(B, dtype=bool), [[] for _ in range(B)], [])
+        # global-vision fixes in flight: tick their last byte arrives -> (worlds, true poses)
+        self.gv_pending: dict[int, list[tuple[np.ndarray, np.ndarray]]] = {}
         self.qs, self.qp = fw.bits("SPEED"), fw.bits("POS")
         # firmware instances
         self.fw_state = fw.ffi.new(f"fw_t[{B}]")
         qa, qc = fw.bits("ANGLE"), fw.bits("COV")
-        for k in range(B):
-            x0, y0 = int(round(self.x[k] * 2 ** self.qp)), int(round(self.y[k] * 2 ** self.qp))
-            t0 = fw.lib.angle_normalize(int(round(self.th[k] * 2 ** qa)))
-            vp, vt = int(init_var[0] * 2 ** qc), int(init_var[1] * 2 ** qc)
-            pose = fw.ffi.new("pose_t *", {"x_m": x0, "y_m": y0, "theta": t0})
-            fw.lib.fw_init(self.fw_state + k, pose, vp, vt)
+        poses_c, poses = fw.array("pose_t", B)
+        poses["x_m"] = np.round(self.x * 2 ** self.qp).astype(np.int64)
+        poses["y_m"] = np.round(self.y * 2 ** self.qp).astype(np.int64)
+        poses["theta"] = [fw.lib.angle_normalize(int(round(t * 2 ** qa))) for t in self.th]
+        vp, vt = int(init_var[0] * 2 ** qc), int(init_var[1] * 2 ** qc)
+        fw.lib.fw_batch_init(self.fw_state, poses_c, vp, vt, B)
+        self.fw_view = np.frombuffer(fw.ffi.buffer(self.fw_state), dtype=fw.dtype("fw_t"), count=B)
         self.in_c, self.inp = fw.array("fw_inputs_t", B)
         self.out_c, self.out = fw.array("fw_outputs_t", B)
         self.tr_c, self.tr = fw.array("fw_trace_t", B)
         self._update_encoders()
 
     # --- commands -----------------------------------------------------------------------
+    @property
+    def radio_pending(self) -> np.ndarray:
+        """Bytes queued and not yet sent, per world."""
+        return self.tail - self.head
+
+    def _push(self, worlds: np.ndarray, data: np.ndarray) -> np.ndarray:
+        """Append data (len(worlds), n) to the worlds' rings; returns each world's stream
+        index of the first byte."""
+        worlds = np.asarray(worlds, dtype=np.int64)
+        n = data.shape[1]
+        first = self.tail[worlds].copy()
+        if np.any(first + n - self.head[worlds] > RING):
+            raise OverflowError("radio queue full (more than RING bytes pending)")
+        pos = (first[:, None] + np.arange(n)[None, :]) % RING
+        self.ring[worlds[:, None], pos] = data
+        self.tail[worlds] += n
+        return first
+
+    def _worlds(self, worlds: Iterable[int] | None) -> np.ndarray:
+        return np.arange(self.B) if worlds is None else np.fromiter(worlds, dtype=np.int64)
+
     def send_raw(self, data: bytes, worlds: Iterable[int] | None = None) -> None:
-        for k in (range(self.B) if worlds is None else worlds):
-            self.radio[k].extend(data)
+        """Queue raw bytes (not necessarily frames) for the given worlds (all by default)."""
+        w = self._worlds(worlds)
+        if len(data) and w.size:
+            self._push(w, np.tile(np.frombuffer(bytes(data), dtype=np.uint8), (w.size, 1)))
+            self.log.raw[w] = True
 
     def send(self, cmd: int, worlds: Iterable[int] | None = None, **fields: int) -> None:
         """Queue a radio command (7.2.5.1) for the given worlds (all by default)."""
-        self.send_raw(rr.command_frame(cmd, **fields), worlds)
+        frame = rr.command_frame(cmd, **fields)
+        outs = rr.receive(frame)  # what the reference receiver makes of it from idle
+        w = self._worlds(worlds)
+        if not w.size:
+            return
+        first = self._push(w, np.tile(np.frombuffer(frame, dtype=np.uint8), (w.size, 1)))
+        for k, f0 in zip(w, first):
+            self.log.frames[int(k)].extend((int(f0) + o.index, o) for o in outs)
 
     def send_obstacles(self) -> None:
         for k in range(self.B):
@@ -222,51 +310,57 @@ class Sim:
         if c.gv.enabled and t % c.gv.period_ms == 0 and t > 0:
             self._queue_gv()
         # radio: up to 2 bytes per tick from each world's queue
-        inp["radio_n"] = 0
-        for k in range(B):
-            q = self.radio[k]
-            n = min(len(q), RADIO_BYTES_PER_TICK)
-            for i in range(n):
-                inp["radio"][k, i] = q.popleft()
-            inp["radio_n"][k] = n
-            pend = self.gv_pending[k]
-            if pend and pend[0][0] == t:
-                gv_truth[k] = pend.popleft()[1]
+        n = np.minimum(self.tail - self.head, RADIO_BYTES_PER_TICK)
+        for i in range(RADIO_BYTES_PER_TICK):
+            inp["radio"][:, i] = np.where(n > i, self.ring[np.arange(B), (self.head + i) % RING], 0)
+        inp["radio_n"] = n
+        self.head += n
+        for worlds, poses in self.gv_pending.pop(t, []):
+            gv_truth[worlds] = poses
         return gv_truth
 
     def _queue_gv(self) -> None:
         """A global-vision fix whose last byte arrives `latency` ms after it was taken."""
-        c, t = self.cfg.gv, self.tick
+        c, t, B = self.cfg.gv, self.tick, self.B
         frame_len = 2 * (1 + 9)
-        for k in range(self.B):
-            if self.rng.random() < c.dropout:
-                continue
-            done = t + math.ceil((len(self.radio[k]) + frame_len) / RADIO_BYTES_PER_TICK) - 1
-            lat = c.latency_ms + int(self.rng.integers(-c.jitter_ms, c.jitter_ms + 1))
-            taken = done - lat
-            if taken > t or t - taken >= HISTORY:
-                continue
-            pose = self.hist[taken % HISTORY, k]
-            noisy = pose + np.array(c.sigma) * self.rng.standard_normal(3)
-            xm, ym = int(round(noisy[0] * 1000)), int(round(noisy[1] * 1000))
-            if not (0 <= xm <= int(self.fx * 1000) and 0 <= ym <= int(self.fy * 1000)):
-                continue
-            dd = int(round(math.degrees(noisy[2] % (2 * math.pi)) * 10)) % 3600
-            self.radio[k].extend(rr.command_frame(5, x_mm=xm, y_mm=ym, theta_decideg=dd))
-            self.gv_pending[k].append((done, pose.copy()))
+        keep = self.rng.random(B) >= c.dropout
+        done = t + -(-(self.tail - self.head + frame_len) // RADIO_BYTES_PER_TICK) - 1
+        lat = c.latency_ms + self.rng.integers(-c.jitter_ms, c.jitter_ms + 1, B)
+        taken = done - lat
+        noise = np.array(c.sigma) * self.rng.standard_normal((B, 3))
+        keep &= (taken <= t) & (t - taken < HISTORY)
+        pose = self.hist[taken % HISTORY, np.arange(B)]
+        noisy = pose + noise
+        xm, ym = np.round(noisy[:, 0] * 1000).astype(np.int64), np.round(noisy[:, 1] * 1000).astype(np.int64)
+        keep &= (xm >= 0) & (xm <= int(round(self.fx * 1000))) & (ym >= 0) & (ym <= int(round(self.fy * 1000)))
+        w = np.nonzero(keep)[0]
+        if not w.size:
+            return
+        dd = np.round(np.degrees(noisy[w, 2] % (2 * math.pi)) * 10).astype(np.int64) % 3600
+        first = self._push(w, gv_frames(xm[w], ym[w], dd))
+        self.log.gv.append(np.stack([w, first + frame_len - 1, xm[w], ym[w], dd], axis=1))
+        for d in np.unique(done[w]):
+            sel = w[done[w] == d]
+            self.gv_pending.setdefault(int(d), []).append((sel, pose[sel].copy()))
+
+    def _ptr(self, ctype: str, a: np.ndarray) -> Any:
+        return self.fw.ffi.cast(ctype + " *", self.fw.ffi.from_buffer(a))
 
     def step(self, trace: bool = True) -> tuple[np.ndarray, np.ndarray]:
         refused = self._move()
         gv_truth = self._sense()
-        self.fw.lib.hal_host_tick_many(self.fw_state, self.in_c, self.out_c,
-                                       self.tr_c if trace else self.fw.ffi.NULL, self.B)
+        self.fw.lib.fw_batch_run(self.fw_state, self.in_c, self.out_c,
+                                 self.tr_c if trace else self.fw.ffi.NULL, self.B, 1)
         self.vl = self.out["vl_mps"] / 2.0 ** self.qs
         self.vr = self.out["vr_mps"] / 2.0 ** self.qs
         self.tick += 1
         return refused, gv_truth
 
     def run(self, ticks: int, trace: bool = True) -> Record:
+        """ticks closed-loop ticks; the firmware writes its outputs and traces straight into
+        the Record's arrays (one fw_batch_run call per tick)."""
         T, B = ticks, self.B
+        fw = self.fw
         pose = np.zeros((T, B, 3))
         inputs = np.zeros(T * B, dtype=self.inp.dtype).reshape(T, B)
         outputs = np.zeros(T * B, dtype=self.out.dtype).reshape(T, B)
@@ -274,15 +368,35 @@ class Sim:
         collided = np.zeros((T, B), dtype=bool)
         gvt = np.zeros((T, B, 3))
         start = self.ekf_state()
+        head0 = self.head.copy()
         for k in range(T):
-            refused, gvt[k] = self.step(trace)
-            pose[k] = np.stack([self.x, self.y, self.th], axis=1)
+            refused = self._move()
+            gvt[k] = self._sense()
             inputs[k] = self.inp
-            outputs[k] = self.out
-            if traces is not None:
-                traces[k] = self.tr
+            fw.lib.fw_batch_run(self.fw_state, self._ptr("fw_inputs_t", inputs[k]),
+                                self._ptr("fw_outputs_t", outputs[k]),
+                                self._ptr("fw_trace_t", traces[k]) if traces is not None else fw.ffi.NULL,
+                                B, 1)
+            self.out[:] = outputs[k]
+            self.vl = outputs[k]["vl_mps"] / 2.0 ** self.qs
+            self.vr = outputs[k]["vr_mps"] / 2.0 ** self.qs
+            self.tick += 1
+            pose[k, :, 0], pose[k, :, 1], pose[k, :, 2] = self.x, self.y, self.th
             collided[k] = refused
-        return Record(pose, inputs, outputs, traces, collided, gvt, start)
+        if traces is not None:
+            self.tr[:] = traces[-1]
+        return Record(pose, inputs, outputs, traces, collided, gvt, start,
+                      self._log_since(head0), self.obst.copy())
+
+    def _log_since(self, head0: np.ndarray) -> RadioLog:
+        """The radio log of a run that began when world w had sent head0[w] bytes, with
+        stream indices relative to the run's first byte (frames sent before are left out)."""
+        frames = [[(i - int(head0[w]), o) for i, o in self.log.frames[w] if i >= head0[w]]
+                  for w in range(self.B)]
+        gv = self.log.gv_rows().copy()
+        gv = gv[gv[:, 1] >= head0[gv[:, 0]]]
+        gv[:, 1] -= head0[gv[:, 0]]
+        return RadioLog(self.log.raw.copy(), frames, [gv])
 
     def firmware_state(self, k: int) -> Any:
         return self.fw_state[k]
@@ -292,13 +406,8 @@ class Sim:
 
     def ekf_state(self) -> dict[str, np.ndarray]:
         """The firmware's EKF state now, per world (integers)."""
-        out = {k: np.zeros(self.B, dtype=np.int64) for k in self.EKF_FIELDS}
-        for w in range(self.B):
-            e = self.fw_state[w].ekf
-            for k in ("x_m", "y_m", "theta"):
-                out[k][w] = getattr(e.x, k)
-            for k in ("xx", "xy", "xt", "yy", "yt", "tt"):
-                out[k][w] = getattr(e.p, k)
-            for k in ("noise_pulses_l", "noise_pulses_r", "gv_gated_run"):
-                out[k][w] = getattr(e, k)
+        e = self.fw_view["ekf"]
+        out = {k: e["x"][k].astype(np.int64) for k in ("x_m", "y_m", "theta")}
+        out.update({k: e["p"][k].astype(np.int64) for k in ("xx", "xy", "xt", "yy", "yt", "tt")})
+        out.update({k: e[k].astype(np.int64) for k in ("noise_pulses_l", "noise_pulses_r", "gv_gated_run")})
         return out

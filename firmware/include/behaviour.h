@@ -52,8 +52,15 @@ typedef struct {
     int32_t v_mps, dpsi_rad;     /* Q_SPEED, Q_ANGLE radians */
 } bhv_output_t;
 
-#define BHV_OK(b) ((b)->mode <= BHV_LATENCY_TEST && (b)->corner <= 4 &&                     \
-                   IN_RANGE(WHEEL_SPEED, (b)->wheel_l_mps) && IN_RANGE(WHEEL_SPEED, (b)->wheel_r_mps))
+#define BHV_OK(b)                                                                           \
+    ((b)->mode <= BHV_LATENCY_TEST && (b)->corner <= 4 &&                                   \
+     ((b)->turn_dir == 1 || (b)->turn_dir == -1) &&                                         \
+     IN_RANGE(VFH_WALL_X, (b)->origin_x_m) && IN_RANGE(VFH_WALL_Y, (b)->origin_y_m) &&      \
+     0 <= (b)->origin_th_rad && (b)->origin_th_rad < RAD_TURN &&                            \
+     IN_RANGE(TRIG, (b)->dir_c) && IN_RANGE(TRIG, (b)->dir_s) &&                            \
+     IN_RANGE(VFH_WALL_X, (b)->tdt.goal_x_m) && IN_RANGE(VFH_WALL_Y, (b)->tdt.goal_y_m) &&  \
+     0 <= (b)->tdt.goal_theta_rad && (b)->tdt.goal_theta_rad < RAD_TURN &&                  \
+     IN_RANGE(WHEEL_SPEED, (b)->wheel_l_mps) && IN_RANGE(WHEEL_SPEED, (b)->wheel_r_mps))
 
 void bhv_init(bhv_t *b)
     REQUIRES(VALID(b))
@@ -64,6 +71,7 @@ void bhv_init(bhv_t *b)
  * heading); other commands leave the behaviour unchanged.  Returns 1 if it was one. */
 int bhv_command(bhv_t *b, const radio_cmd_t *cmd, int32_t x_m, int32_t y_m, int32_t th_rad)
     REQUIRES(VALID(b) && VALID(cmd) && BHV_OK(b) && RADIO_COMMAND_OK(cmd))
+    REQUIRES(IN_RANGE(POSE_X, x_m) && IN_RANGE(POSE_Y, y_m) && 0 <= th_rad && th_rad < RAD_TURN)
     ASSIGNS(*b)
     ENSURES(BHV_OK(b));
 

@@ -17,6 +17,13 @@
  *
  * Modules include "ranges.h" (generated per configuration) for the range names.
  *
+ * ENSURES_BITS marks a guarantee that is a bit-level fact about 64-bit integer arithmetic
+ * (the range of a digit-by-digit square root) that CBMC proves in its function's own
+ * enforcement proof but WP cannot derive (no loop invariant of the digit method is within
+ * its reach).  In ACSL it is named cbmc_bitprecise, and WP takes it as a hypothesis instead
+ * of a goal; proofs/tools/check_proofs.py checks that every such function has its CBMC proof
+ * and prove.py that the proof passed in the same run.
+ *
  * Only C expressions that mean the same in C, CBMC and ACSL belong inside: comparisons,
  * &&, ||, !, arithmetic that cannot overflow (widen with (int64_t) where needed), the
  * helpers below.  Implication is written with IMPLIES(a, b).
@@ -27,7 +34,12 @@
 #if defined(IQP_CBMC)
 #define REQUIRES(...) __CPROVER_requires(__VA_ARGS__)
 #define ENSURES(...) __CPROVER_ensures(__VA_ARGS__)
+#define ENSURES_BITS(...) __CPROVER_ensures(__VA_ARGS__)
 #define ASSIGNS(...) __CPROVER_assigns(__VA_ARGS__)
+/* a loop's contract, between its header and its body (proofs with LOOP_CONTRACTS) */
+#define LOOP_ASSIGNS(...) __CPROVER_assigns(__VA_ARGS__)
+#define LOOP_INVARIANT(...) __CPROVER_loop_invariant(__VA_ARGS__)
+#define LOOP_DECREASES(...) __CPROVER_decreases(__VA_ARGS__)
 #define RESULT __CPROVER_return_value
 #define OLD(x) __CPROVER_old(x)
 /* p points to one valid, separate object of its type */
@@ -37,7 +49,11 @@
 #else
 #define REQUIRES(...)
 #define ENSURES(...)
+#define ENSURES_BITS(...)
 #define ASSIGNS(...)
+#define LOOP_ASSIGNS(...)
+#define LOOP_INVARIANT(...)
+#define LOOP_DECREASES(...)
 #define ASSERT(cond, msg) ((void)0)
 #endif
 

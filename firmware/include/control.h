@@ -94,6 +94,21 @@ typedef struct {
     fw_outputs_t out;
 } fw_trace_t;
 
+/* The stages of a tick, each with its own contract and proof (fw_tick's proof replaces them
+ * by their contracts; proofs/README.md, "Composition"). */
+
+/* A global-vision fix received this tick (the newest wins). */
+typedef struct {
+    uint8_t have;
+    pose_t z;
+} fw_gv_fix_t;
+
+/* What the radio stage did with each byte of this tick. */
+typedef struct {
+    int8_t result[FW_RADIO_BYTES_MAX]; /* radio_receive's result (RADIO_NONE if not read) */
+    uint8_t cmd[FW_RADIO_BYTES_MAX];   /* command of an accepted packet, else 255 */
+} fw_radio_log_t;
+
 /* The state between ticks (proven to be kept by fw_tick, proofs/iq_ranges/fw_tick). */
 #define FW_OK(fw)                                                                           \
     (EKF_OK(&(fw)->ekf) && LAT_OK(&(fw)->lat) && RADIO_RX_OK(&(fw)->rx) &&                 \
@@ -106,12 +121,39 @@ void fw_init(fw_t *fw, const pose_t *start, int32_t var_pos, int32_t var_theta)
     ASSIGNS(*fw)
     ENSURES(FW_OK(fw));
 
-/* One 1 ms tick.  trace may be NULL. */
-void fw_tick(fw_t *fw, const fw_inputs_t *in, fw_outputs_t *out, fw_trace_t *trace)
+/* A global-vision fix handed on is on the field, ready for latency compensation. */
+#define FW_GV_OK(gv)                                                                        \
+    IMPLIES((gv)->have != 0, 0 <= (gv)->z.x_m && (gv)->z.x_m <= K_FIELD_X &&                \
+                             0 <= (gv)->z.y_m && (gv)->z.y_m <= K_FIELD_Y &&                \
+                             0 <= (gv)->z.theta && (gv)->z.theta < ANGLE_TURN)
+
+/* One radio byte; a command it completes acts at once (world model, sensor use, behaviour).
+ * *which: the command of an accepted packet, else 255. */
+int fw_radio_byte(fw_t *fw, uint8_t raw, fw_gv_fix_t *gv, uint8_t *which)
+    REQUIRES(VALID(fw) && VALID(gv) && VALID(which) && FW_OK(fw) && FW_GV_OK(gv))
+    ASSIGNS(*fw, *gv, *which)
+    ENSURES(FW_OK(fw) && FW_GV_OK(gv))
+    ENSURES(RESULT == RADIO_NONE || (RADIO_OK <= RESULT && RESULT < RADIO_REASON_COUNT));
+
+/* Sensing, radio: this tick's bytes (at most FW_RADIO_BYTES_MAX; more are counted as an
+ * overrun), every accepted command acting at once, in order.  A global-vision pose, if one
+ * was accepted, is on the field, ready for latency compensation. */
+void fw_sense_radio(fw_t *fw, const fw_inputs_t *in, fw_gv_fix_t *gv, fw_radio_log_t *log)
+    REQUIRES(VALID(fw) && VALID(in) && VALID(gv) && VALID(log) && FW_OK(fw) && gv->have == 0)
+    ASSIGNS(*fw, *gv, *log)
+    ENSURES(FW_OK(fw) && FW_GV_OK(gv));
+
+/* One 1 ms tick: for any raw inputs, the state stays within FW_OK and nothing overflows
+ * (proofs/iq_ranges/fw_tick; by induction over the ticks from fw_init, for every run). */
+void fw_tick(fw_t *fw, const fw_inputs_t *in, fw_outputs_t *out)
     REQUIRES(VALID(fw) && VALID(in) && VALID(out) && FW_OK(fw))
-    ASSIGNS(*fw, *out, *trace)
+    ASSIGNS(*fw, *out)
     ENSURES(FW_OK(fw))
     ENSURES(IN_RANGE(WHEEL_SPEED, out->vl_mps) && IN_RANGE(WHEEL_SPEED, out->vr_mps));
+
+/* The same tick, also filling *trace (host instrumentation; trace may be NULL, and then it
+ * is fw_tick). */
+void fw_tick_traced(fw_t *fw, const fw_inputs_t *in, fw_outputs_t *out, fw_trace_t *trace);
 
 /* n ticks with the given inputs (open loop): one call from Python per trajectory. */
 void fw_run(fw_t *fw, const fw_inputs_t *in, fw_outputs_t *out, fw_trace_t *trace, uint32_t n);

@@ -71,13 +71,16 @@ typedef struct {
 void tdt_start(tdt_t *t, int32_t goal_x_m, int32_t goal_y_m, int32_t goal_theta_rad, int avoid)
     REQUIRES(VALID(t))
     ASSIGNS(*t)
-    ENSURES(t->phase == TDT_TURN && t->arrived == 0);
+    ENSURES(t->phase == TDT_TURN && t->arrived == 0 && t->avoid <= 1)
+    ENSURES(t->goal_x_m == goal_x_m && t->goal_y_m == goal_y_m && t->goal_theta_rad == goal_theta_rad);
 
 /* One tick: a delta-angle command (speed, heading correction). */
 void tdt_step(tdt_t *t, const tdt_input_t *in, int32_t *v_mps, int32_t *dpsi_rad)
     REQUIRES(VALID(t) && VALID(in) && VALID(v_mps) && VALID(dpsi_rad))
     REQUIRES(IN_RANGE(PLAN_DIST, in->goal_dist_m) && IN_RANGE(PLAN_DIST, in->free_dist_m))
     ASSIGNS(*t, *v_mps, *dpsi_rad)
-    ENSURES(0 <= *v_mps && *v_mps <= K_V_WHEEL_MAX && IN_RANGE(INNOV_ANGLE_RAD, *dpsi_rad));
+    ENSURES(0 <= *v_mps && *v_mps <= K_V_WHEEL_MAX && IN_RANGE(INNOV_ANGLE_RAD, *dpsi_rad))
+    ENSURES(t->goal_x_m == OLD(t->goal_x_m) && t->goal_y_m == OLD(t->goal_y_m))
+    ENSURES(t->goal_theta_rad == OLD(t->goal_theta_rad) && t->avoid == OLD(t->avoid));
 
 #endif /* IQP_DRIVE_H */

@@ -83,7 +83,8 @@ typedef struct {
 
 /* The invariant of the filter between ticks (proven to be kept by every tick). */
 #define EKF_OK(f)                                                                           \
-    (POSE_OK(&(f)->x) && COV_OK(&(f)->p) &&                                                 \
+    (POSE_OK(&(f)->x) && COV_OK(&(f)->p) && IN_RANGE(NOISE_PULSES, (f)->noise_pulses_l) &&  \
+     IN_RANGE(NOISE_PULSES, (f)->noise_pulses_r) &&                                         \
      (f)->noise_pulses_l + (f)->noise_pulses_r < (uint32_t)K_NOISE_FLUSH_PULSES &&          \
      (f)->gv_gated_run < K_GATE_RESET_COUNT)
 

@@ -48,6 +48,10 @@
 #define Q_SPEED 24
 #endif
 
+/* Not a build parameter: the finest format that holds +-pi (atan2 needs two integer bits),
+ * in which the planner takes bearings (vfh.c). */
+#define Q_BEARING 29
+
 /* Angle unit of the stored heading: 0 = radians (default), 1 = degrees (the thesis's
  * 10.7 choice, kept as a build option to expose its overflow). */
 #ifndef ANGLE_UNIT_DEG

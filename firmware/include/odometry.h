@@ -75,7 +75,8 @@ typedef struct {
 
 void odo_enc_init(odo_enc_t *e)
     REQUIRES(VALID(e))
-    ASSIGNS(*e);
+    ASSIGNS(*e)
+    ENSURES(e->primed == 0 && e->bad_run == 0);
 
 /* Validated pulse changes since the last accepted reading of the 16-bit counters (their
  * difference is taken modulo 2^16, so a counter wrap is a small change).  Any raw pair is

@@ -49,9 +49,15 @@ int sensor_pose(int32_t x_mm, int32_t y_mm, int32_t theta_decideg, pose_t *z)
     ENSURES(IMPLIES(RESULT != SENSOR_OK, z->x_m == OLD(z->x_m) && z->y_m == OLD(z->y_m) &&
                                          z->theta == OLD(z->theta)));
 
-/* A millimetre count as metres in Q_POS, rounded (|mm| <= 65535). */
+/* A millimetre count as metres in Q_POS, rounded to nearest (|mm| <= 65535; the rounding
+ * itself is tested exhaustively, tests/test_sensors.py).  The contract states the ranges
+ * the callers rely on: the sign, and a count on the field stays on the field. */
 int32_t sensor_mm_to_m(int32_t mm)
-    REQUIRES(-65535 <= mm && mm <= 65535);
+    REQUIRES(-65535 <= mm && mm <= 65535)
+    ENSURES(IMPLIES(mm >= 0, RESULT >= 0) && IMPLIES(mm <= 0, RESULT <= 0))
+    ENSURES(IMPLIES(0 <= mm && mm <= K_FIELD_X_MM, RESULT <= K_FIELD_X))
+    ENSURES(IMPLIES(0 <= mm && mm <= K_FIELD_Y_MM, RESULT <= K_FIELD_Y))
+    ENSURES(IN_RANGE(SENSOR_MM, RESULT));
 
 typedef struct {
     uint16_t holdoff_ms; /* ticks left in which a crossing belongs to the last impact */
@@ -61,12 +67,13 @@ typedef struct {
 
 void coll_init(coll_t *c)
     REQUIRES(VALID(c))
-    ASSIGNS(*c);
+    ASSIGNS(*c)
+    ENSURES(c->holdoff_ms == 0 && c->events == 0 && c->rejected == 0);
 
 /* One accelerometer sample (x, y horizontal; y along the driving direction).  Returns 1
  * when a new collision starts, 0 otherwise; an out-of-range word is rejected (counted). */
 int coll_update(coll_t *c, int16_t ax_raw, int16_t ay_raw)
-    REQUIRES(VALID(c))
+    REQUIRES(VALID(c) && c->holdoff_ms <= K_COLLISION_HOLDOFF_MS)
     ASSIGNS(*c)
     ENSURES(RESULT == 0 || RESULT == 1)
     ENSURES(c->holdoff_ms <= K_COLLISION_HOLDOFF_MS);

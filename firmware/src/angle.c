@@ -28,7 +28,10 @@ angle_t angle_normalize(int32_t theta)
 
 angle_t angle_add(int32_t theta, int32_t delta)
 {
-    return iq_narrow(mod_turn((int64_t)theta + (int64_t)delta, ANGLE_TURN));
+    /* Each operand reduced on its own (an int32 reduction), then one conditional turn: the
+     * same congruence with two narrow reductions instead of a 33-bit one. */
+    int64_t s = mod_turn(theta, ANGLE_TURN) + mod_turn(delta, ANGLE_TURN);
+    return iq_narrow(s >= ANGLE_TURN ? s - ANGLE_TURN : s);
 }
 
 int32_t angle_diff(int32_t z, int32_t theta)

@@ -12,12 +12,14 @@ void bhv_init(bhv_t *b)
     b->avoid = 0;
     b->corner = 0;
     b->turn_dir = 1;
-    b->origin_x_m = b->origin_y_m = b->origin_th_rad = 0;
+    b->origin_x_m = K_FIELD_X / 2;
+    b->origin_y_m = K_FIELD_Y / 2;
+    b->origin_th_rad = 0;
     b->dir_c = IQ_ONE(Q_TRIG);
     b->dir_s = 0;
     b->wheel_l_mps = b->wheel_r_mps = 0;
     b->t_ms = 0;
-    tdt_start(&b->tdt, 0, 0, 0, 0);
+    tdt_start(&b->tdt, K_FIELD_X / 2, K_FIELD_Y / 2, 0, 0);
     b->tdt.phase = TDT_IDLE;
 }
 

@@ -36,14 +36,8 @@ static void count(fw_t *fw, int reason)
     }
 }
 
-/* A global-vision fix received this tick (the newest wins). */
-typedef struct {
-    uint8_t have;
-    pose_t z;
-} gv_fix_t;
-
 /* A validated command that is not a motion command: world model and sensor use. */
-static void world_command(fw_t *fw, const radio_cmd_t *cmd, gv_fix_t *gv)
+static void world_command(fw_t *fw, const radio_cmd_t *cmd, fw_gv_fix_t *gv)
 {
     pose_t z;
     switch (cmd->cmd) {
@@ -71,31 +65,42 @@ static void world_command(fw_t *fw, const radio_cmd_t *cmd, gv_fix_t *gv)
     }
 }
 
+/* One radio byte: a command completed by it acts at once. */
+int fw_radio_byte(fw_t *fw, uint8_t raw, fw_gv_fix_t *gv, uint8_t *which)
+{
+    radio_cmd_t cmd = {0};
+    int r = radio_receive(&fw->rx, &fw->radio, raw, &cmd);
+    *which = 255;
+    if (r == RADIO_OK) {
+        *which = cmd.cmd;
+        world_command(fw, &cmd, gv);
+        (void)bhv_command(&fw->bhv, &cmd, fw->ekf.x.x_m, fw->ekf.x.y_m, angle_to_rad(fw->ekf.x.theta));
+    }
+    return r;
+}
+
 /* The radio bytes of this tick: commands act at once, in order. */
-static void sense_radio(fw_t *fw, const fw_inputs_t *in, gv_fix_t *gv, fw_trace_t *tr)
+void fw_sense_radio(fw_t *fw, const fw_inputs_t *in, fw_gv_fix_t *gv, fw_radio_log_t *log)
 {
     uint8_t i, n = in->radio_n;
-    radio_cmd_t cmd = {0};
     if (n > FW_RADIO_BYTES_MAX) {
         count(fw, FW_REASON_RADIO_OVERRUN);
         n = FW_RADIO_BYTES_MAX;
     }
-    for (i = 0; i < FW_RADIO_BYTES_MAX; i++) {
+    /* The proof of this function takes the loop by its invariant (one inductive step instead
+     * of eight unrolled calls: proofs/iq_ranges/fw_sense_radio). */
+    for (i = 0; i < FW_RADIO_BYTES_MAX; i++)
+        LOOP_ASSIGNS(i, *fw, *gv, *log)
+        LOOP_INVARIANT(i <= FW_RADIO_BYTES_MAX && n <= FW_RADIO_BYTES_MAX && FW_OK(fw) && FW_GV_OK(gv))
+        LOOP_DECREASES(FW_RADIO_BYTES_MAX - i)
+    {
         int r = RADIO_NONE;
         uint8_t which = 255;
         if (i < n) {
-            r = radio_receive(&fw->rx, &fw->radio, in->radio[i], &cmd);
-            if (r == RADIO_OK) {
-                which = cmd.cmd;
-                world_command(fw, &cmd, gv);
-                (void)bhv_command(&fw->bhv, &cmd, fw->ekf.x.x_m, fw->ekf.x.y_m,
-                                  angle_to_rad(fw->ekf.x.theta));
-            }
+            r = fw_radio_byte(fw, in->radio[i], gv, &which);
         }
-        if (tr) {
-            tr->radio_result[i] = (int8_t)r;
-            tr->radio_cmd[i] = which;
-        }
+        log->result[i] = (int8_t)r;
+        log->cmd[i] = which;
     }
 }
 
@@ -125,7 +130,7 @@ static int sense_motion(fw_t *fw, const fw_inputs_t *in, odo_delta_t *d, fw_trac
 }
 
 /* The corrections of this tick (Table 10.1), each fix moved to now (10.6). */
-static void correct(fw_t *fw, const fw_inputs_t *in, const gv_fix_t *gv, fw_trace_t *tr)
+static void correct(fw_t *fw, const fw_inputs_t *in, const fw_gv_fix_t *gv, fw_trace_t *tr)
 {
     angle_t zc;
     pose_t z, zn;
@@ -224,11 +229,14 @@ static void plan(fw_t *fw, tdt_input_t *p, fw_trace_t *tr)
     }
 }
 
-void fw_tick(fw_t *fw, const fw_inputs_t *in, fw_outputs_t *out, fw_trace_t *tr)
+/* The tick; tr == NULL in the proven, production path (fw_tick). */
+static void tick(fw_t *fw, const fw_inputs_t *in, fw_outputs_t *out, fw_trace_t *tr)
 {
     odo_delta_t d;
     pose_t motion;
-    gv_fix_t gv = {0};
+    fw_gv_fix_t gv = {0};
+    fw_radio_log_t radio_log;
+    int i;
     tdt_input_t p;
     bhv_output_t bo;
     int32_t tl, tr_mps;
@@ -239,7 +247,13 @@ void fw_tick(fw_t *fw, const fw_inputs_t *in, fw_outputs_t *out, fw_trace_t *tr)
         tr->tick = fw->tick;
     }
     /* sensing */
-    sense_radio(fw, in, &gv, tr);
+    fw_sense_radio(fw, in, &gv, &radio_log);
+    if (tr) {
+        for (i = 0; i < FW_RADIO_BYTES_MAX; i++) {
+            tr->radio_result[i] = radio_log.result[i];
+            tr->radio_cmd[i] = radio_log.cmd[i];
+        }
+    }
     int collision = sense_motion(fw, in, &d, tr);
     /* world model */
     ekf_predict(&fw->ekf, &d, collision, &motion);
@@ -283,11 +297,21 @@ void fw_tick(fw_t *fw, const fw_inputs_t *in, fw_outputs_t *out, fw_trace_t *tr)
     }
 }
 
+void fw_tick(fw_t *fw, const fw_inputs_t *in, fw_outputs_t *out)
+{
+    tick(fw, in, out, (fw_trace_t *)0);
+}
+
+void fw_tick_traced(fw_t *fw, const fw_inputs_t *in, fw_outputs_t *out, fw_trace_t *trace)
+{
+    tick(fw, in, out, trace);
+}
+
 void fw_run(fw_t *fw, const fw_inputs_t *in, fw_outputs_t *out, fw_trace_t *trace, uint32_t n)
 {
     uint32_t k;
     for (k = 0; k < n; k++) {
-        fw_tick(fw, &in[k], &out[k], trace ? &trace[k] : (fw_trace_t *)0);
+        tick(fw, &in[k], &out[k], trace ? &trace[k] : (fw_trace_t *)0);
     }
 }
 
@@ -296,6 +320,6 @@ void fw_step_hal(fw_t *fw)
     fw_inputs_t in;
     fw_outputs_t out;
     hal_read_inputs(&in);
-    fw_tick(fw, &in, &out, (fw_trace_t *)0);
+    fw_tick(fw, &in, &out);
     hal_write_outputs(&out);
 }

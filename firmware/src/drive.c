@@ -87,7 +87,10 @@ void tdt_step(tdt_t *t, const tdt_input_t *in, int32_t *v_mps, int32_t *dpsi_rad
              * tapered linearly to 0 at a heading error of K_DRIVE_ALIGN_TOL: the robot
              * aligns first, then accelerates (11.2), without switching the speed on and off. */
             int32_t v = drive_speed_law(fx_min(in->goal_dist_m, in->free_dist_m));
-            int32_t taper = iq_div(K_DRIVE_ALIGN_TOL - fx_abs(*dpsi_rad), K_DRIVE_ALIGN_TOL, Q_TRIG);
+            /* in [0, 1]; the clamp states that for the proofs (iq_div's contract has no
+             * upper bound) and never acts */
+            int32_t taper = fx_min(iq_div(K_DRIVE_ALIGN_TOL - fx_abs(*dpsi_rad), K_DRIVE_ALIGN_TOL, Q_TRIG),
+                                   IQ_ONE(Q_TRIG));
             *v_mps = fx_mul(v, Q_SPEED, taper, Q_TRIG, Q_SPEED);
         }
         break;

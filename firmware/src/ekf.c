@@ -22,12 +22,15 @@ void ekf_init(ekf_t *f, const pose_t *x0, int32_t var_pos, int32_t var_theta)
 }
 
 /* x into [lo, hi], counting when it acts. */
-static int32_t clamp_counted(int64_t v, int32_t lo, int32_t hi, uint32_t *count)
+/* v clamped into [lo, hi], counting when the clamp acts.  The bounds are 64-bit so that a
+ * configuration whose limit does not fit int32 fails at the narrowing (a proof failure with
+ * a counterexample), not at compile time. */
+static int32_t clamp_counted(int64_t v, int64_t lo, int64_t hi, uint32_t *count)
 {
     if (v < lo || v > hi) {
         *count += 1u;
     }
-    return (int32_t)fx_clamp64(v, lo, hi);
+    return iq_narrow(fx_clamp64(v, lo, hi));
 }
 
 void ekf_predict_state(pose_t *x, const odo_delta_t *d, int32_t s, int32_t c, int32_t *mx,
@@ -164,9 +167,9 @@ int ekf_correct_scalar(ekf_t *f, int axis, int32_t z, int32_t r)
     for (j = 0; j < 3; j++) {
         /* (4.10) K = P Hᵀ S⁻¹ = P e_axis / S (same format above and below: Q_GAIN). */
         int32_t kj = iq_div(col[j], s_cov, Q_GAIN);
-        k[j] = clamp_counted(kj, -K_K_MAX, K_K_MAX, &f->stats.clipped_gain);
+        k[j] = clamp_counted(kj, -(int64_t)K_K_MAX, K_K_MAX, &f->stats.clipped_gain);
         /* (4.11, state) x_j += K_j nu, in component j's format. */
-        int32_t lim = j == 2 ? K_DTHETA_CORR_MAX : K_DX_MAX;
+        int64_t lim = j == 2 ? (int64_t)K_DTHETA_CORR_MAX : (int64_t)K_DX_MAX;
         int64_t v = fx_rescale64((int64_t)k[j] * nu, axis_q(j) - Q_GAIN - q_nu);
         step[j] = clamp_counted(v, -lim, lim, &f->stats.clipped_step);
     }

@@ -49,6 +49,6 @@ void hal_host_tick_many(fw_t *fw, const fw_inputs_t *in, fw_outputs_t *out, fw_t
 {
     uint32_t k;
     for (k = 0; k < n; k++) {
-        fw_tick(&fw[k], &in[k], &out[k], trace ? &trace[k] : (fw_trace_t *)0);
+        fw_tick_traced(&fw[k], &in[k], &out[k], trace ? &trace[k] : (fw_trace_t *)0);
     }
 }

@@ -86,9 +86,10 @@ static const uint64_t ATAN_PHASE[CORDIC_STEPS] = {
 
 /* ---- small exact helpers ------------------------------------------------------------------ */
 
-/* Contracts of the helpers, for proofs that replace the calls by them (CBMC
- * --replace-call-with-contract).  isqrt_rounded() is correct for every 64-bit m; its
- * contract is stated for m <= 2^63 (the callers' range) so that RESULT^2 + RESULT fits. */
+/* Contracts of the helpers (WP uses them at the calls; CBMC proves each in its own proof,
+ * iq_ranges/iq_isqrt_rounded and iq_mul_q63).  isqrt_rounded() is correctly rounded for
+ * every 64-bit m (tests/test_iqmath.py); its contract states the ranges for m <= 2^63, the
+ * callers' range. */
 static uint32_t abs_u32(int32_t v);
 static uint64_t round_shift(uint64_t v, int s)
     REQUIRES(1 <= s && s <= 63)
@@ -98,9 +99,8 @@ static uint64_t mul_q63(uint64_t a, uint64_t b)
     ENSURES(RESULT <= a && RESULT <= b);
 static uint64_t isqrt_rounded(uint64_t m)
     REQUIRES(m <= Q63_ONE)
-    ENSURES(RESULT <= UINT64_C(3037000500)) /* round(sqrt(2^63)) */
-    ENSURES(RESULT * RESULT - RESULT < m || m == 0)
-    ENSURES(m <= RESULT * RESULT + RESULT);
+    ENSURES_BITS(RESULT <= UINT64_C(3037000500)) /* round(sqrt(2^63)) */
+    ENSURES_BITS(IMPLIES(m < (UINT64_C(1) << 61), RESULT < (UINT64_C(1) << 31)));
 static int32_t q63_to_iq(uint64_t mag, int neg, int q)
     REQUIRES(1 <= q && q <= 30)
     ENSURES(-IQ_ONE(q) <= RESULT && RESULT <= IQ_ONE(q));
@@ -116,6 +116,8 @@ static uint32_t abs_u32(int32_t v)
  * dropped bit so that nothing can wrap: the result is at most 2^(64-s). */
 static uint64_t round_shift(uint64_t v, int s)
 {
+    //@ assert wp_dropped_bit: ((v >> (s - 1)) & 1) <= 1;
+    //@ assert wp_floor_range: (v >> s) <= v / 2;
     return (v >> s) + ((v >> (s - 1)) & UINT64_C(1));
 }
 
@@ -135,7 +137,12 @@ static uint64_t mul_q63(uint64_t a, uint64_t b)
     /* bits 64..127: the exact high half of a product <= 2^126, hence <= 2^62 */
     uint64_t hi = hh + (lh >> 32) + (hl >> 32) + (mid >> 32);
     /* bit 63 of the product is bit 31 of mid */
-    return (hi << 1) | ((mid >> 31) & UINT64_C(1));
+    uint64_t r = (hi << 1) | ((mid >> 31) & UINT64_C(1));
+    /* r = floor(a b / 2^63) <= min(a, b) as b, a <= 2^63.  The two compares never change r;
+     * they make that bound a local fact for the proofs (as a 128-bit product identity it is
+     * out of reach of the solvers: iq_ranges/iq_mul_q63 timed out at 200 s without them). */
+    r = r < a ? r : a;
+    return r < b ? r : b;
 }
 
 /* round(sqrt(m)) as the integer r with r^2 - r < m <= r^2 + r (no ties exist: r^2 + r + 1/4
@@ -151,6 +158,9 @@ static uint64_t isqrt_rounded(uint64_t m)
     uint64_t root = 0;
     uint64_t bit = UINT64_C(1) << 62;
     int i;
+    /*@ loop invariant 0 <= i <= 32;
+        loop assigns i, rem, root, bit;
+        loop variant 32 - i; */
     for (i = 0; i < 32; i++) {
         if (rem >= root + bit) {
             rem -= root + bit;
@@ -169,6 +179,7 @@ static uint64_t isqrt_rounded(uint64_t m)
  * makes the range of the result a local fact: |RESULT| <= round(2^63 / 2^(63-q)) = 2^q. */
 static int32_t q63_to_iq(uint64_t mag, int neg, int q)
 {
+    /*@ assert wp_top_bit: ((Q63_ONE >> (62 - q)) & 1) == 0; */
     int32_t r = (int32_t)round_shift(mag > Q63_ONE ? Q63_ONE : mag, 63 - q); /* <= 2^q */
     return neg ? -r : r;
 }
@@ -224,12 +235,17 @@ int32_t iq_mag(int32_t a, int32_t b)
  * Error: truncating 1/(2 pi) costs |a| * 2^-128 * 2^(64 - q_in) < 2^-34 units and the floor
  * < 1 unit, so the phase is within 1 + 2^-34 units of 2^-64 turn (2^-61.3 rad) of the truth.
  * A negative angle has the negated phase (mod 2^64, written without wrapping). */
+/*@ requires 1 <= q_in <= 30;
+    assigns \nothing; */
 static uint64_t phase_of_radians(int32_t a, int q_in)
 {
     uint64_t m = abs_u32(a); /* <= 2^31 */
     uint64_t prod[5];        /* 32-bit limbs of |a| * C, least significant first */
     uint64_t carry = 0, p, phase;
     int i;
+    /*@ loop invariant 0 <= i <= 4;
+        loop assigns i, p, carry, prod[0 .. 3];
+        loop variant 4 - i; */
     for (i = 0; i < 4; i++) {
         p = m * INV_2PI_LIMB[i] + carry; /* <= 2^31 * (2^32 - 1) + 2^32 < 2^64 */
         prod[i] = p & U32_MASK;
@@ -262,11 +278,19 @@ static uint64_t phase_of_turns(int32_t a, int q)
  * plus the floor of each product (< 1 unit), damped by z <= 0.62 on the way down, keeps each
  * m_k within 1.5 / (1 - 0.62) < 4 units; theta's own error (< 1.5 units) moves the result by
  * < 3 more units.  Total < 8 * 2^-63. */
+/*@ requires theta <= Q63_ONE;
+    ensures \result <= Q63_ONE;
+    assigns \nothing; */
 static uint64_t sin_kernel(uint64_t theta)
 {
     uint64_t z = mul_q63(theta, theta); /* <= (pi/4)^2 < 0.62 */
     uint64_t m = SIN_COEF[SIN_TERMS - 1];
     int k;
+    /*@ assert wp_sin_coef: \forall integer j; 0 <= j < SIN_TERMS - 1 ==> SIN_COEF[j + 1] <= SIN_COEF[j]; */
+    /*@ loop invariant -1 <= k <= SIN_TERMS - 2;
+        loop invariant m <= SIN_COEF[k + 1];
+        loop assigns k, m;
+        loop variant k + 1; */
     for (k = SIN_TERMS - 2; k >= 0; k--) {
         m = SIN_COEF[k] - mul_q63(z, m);
     }
@@ -276,11 +300,19 @@ static uint64_t sin_kernel(uint64_t theta)
 /* cos(theta) for theta in [0, pi/4] (Q63), as a Q63 value in [1/sqrt(2), 1]: the same scheme
  * with m_10 = 1/20!, m_k = 1/(2k)! - z * m_(k+1), cos = m_0 (exactly 2^63 at theta = 0).
  * Error < 4 units of the scheme plus < 2 units from theta's error: < 6 * 2^-63. */
+/*@ requires theta <= Q63_ONE;
+    ensures \result <= Q63_ONE;
+    assigns \nothing; */
 static uint64_t cos_kernel(uint64_t theta)
 {
     uint64_t z = mul_q63(theta, theta);
     uint64_t m = COS_COEF[COS_TERMS - 1];
     int k;
+    /*@ assert wp_cos_coef: \forall integer j; 0 <= j < COS_TERMS - 1 ==> COS_COEF[j + 1] <= COS_COEF[j]; */
+    /*@ loop invariant -1 <= k <= COS_TERMS - 2;
+        loop invariant m <= COS_COEF[k + 1];
+        loop assigns k, m;
+        loop variant k + 1; */
     for (k = COS_TERMS - 2; k >= 0; k--) {
         m = COS_COEF[k] - mul_q63(z, m);
     }
@@ -293,12 +325,15 @@ static uint64_t cos_kernel(uint64_t theta)
  *   sin        sin(delta)   cos(delta)   -sin(delta)   -cos(delta)
  * where sin(delta) = -sin(|delta|) for delta < 0 and cos(delta) = cos(|delta|).  Exact
  * quarter turns give delta = 0, so sin and cos of them come out exactly 0 and +-1. */
+/*@ requires 1 <= q <= 30;
+    ensures -IQ_ONE(q) <= \result <= IQ_ONE(q);
+    assigns \nothing; */
 static int32_t sin_of_phase(uint64_t phase, int q)
 {
-    uint64_t in_quadrant = phase & (PHASE_QUARTER - 1); /* distance past the quadrant start */
+    uint64_t in_quadrant = phase % PHASE_QUARTER; /* distance past the quadrant start */
     uint64_t delta;                                     /* |delta| in phase units, <= 2^61 */
     uint64_t theta;                                     /* |delta| in radians, Q63 */
-    int quadrant = (int)(phase >> 62);
+    int quadrant = (int)(phase / PHASE_QUARTER); /* 0 .. 3 */
     int delta_neg = 0;
     if (in_quadrant >= PHASE_EIGHTH) { /* nearer the next quadrant (mod 4) */
         delta = PHASE_QUARTER - in_quadrant;
@@ -307,6 +342,7 @@ static int32_t sin_of_phase(uint64_t phase, int q)
     } else {
         delta = in_quadrant;
     }
+    //@ assert wp_delta: delta <= PHASE_EIGHTH;
     /* theta = delta * 2^-64 * 2 pi rad = delta * pi in Q63 = floor(4 delta * PI_Q61 / 2^63):
      * 4 delta <= 2^63, PI_Q61 < 2^63.  Error: < 1 unit (floor) + 4 delta * 0.5 / 2^63 <= 1/2
      * unit (rounding of pi), i.e. < 1.5 * 2^-63 rad. */
@@ -319,6 +355,9 @@ static int32_t sin_of_phase(uint64_t phase, int q)
 
 /* cos(phase) = sin(phase + 1/4 turn); the addition is exact modulo one turn (written so that
  * it does not wrap). */
+/*@ requires 1 <= q <= 30;
+    ensures -IQ_ONE(q) <= \result <= IQ_ONE(q);
+    assigns \nothing; */
 static int32_t cos_of_phase(uint64_t phase, int q)
 {
     uint64_t shifted = phase < 3 * PHASE_QUARTER ? phase + PHASE_QUARTER
@@ -328,9 +367,25 @@ static int32_t cos_of_phase(uint64_t phase, int q)
 
 /* Total error budget of every sine/cosine below: phase < 2^-61.3 rad, kernel < 8 * 2^-63,
  * together < 2^-59 absolute, i.e. < 2^-29 LSB at Q30, plus the final rounding's 1/2 LSB. */
+/* |sin x| <= |x|: the correctly rounded sine of a / 2^q_in never exceeds
+ * floor(|a| 2^q_out / 2^q_in) + 1 in magnitude.  The clamp never acts (the accuracy tests
+ * check every result bit for bit); it makes IQ_SIN_LE_ARG a local fact for the proofs, which
+ * cannot derive it through the polynomial kernels in their time limit. */
+static int32_t sin_le_arg(int32_t s, int32_t a, int q_in, int q_out)
+{
+    int64_t bound = (int64_t)(((uint64_t)abs_u32(a) << q_out) >> q_in) + 1; /* <= 2^61 + 1 */
+    if ((int64_t)s > bound) {
+        return (int32_t)bound;
+    }
+    if ((int64_t)s < -bound) {
+        return (int32_t)-bound;
+    }
+    return s;
+}
+
 int32_t iq_sin_q(int32_t a, int q_in, int q_out)
 {
-    return sin_of_phase(phase_of_radians(a, q_in), q_out);
+    return sin_le_arg(sin_of_phase(phase_of_radians(a, q_in), q_out), a, q_in, q_out);
 }
 
 int32_t iq_cos_q(int32_t a, int q_in, int q_out)
@@ -342,7 +397,7 @@ int32_t iq_cos_q(int32_t a, int q_in, int q_out)
 void iq_sincos_q(int32_t a, int q_in, int q_out, int32_t *s, int32_t *c)
 {
     uint64_t phase = phase_of_radians(a, q_in);
-    *s = sin_of_phase(phase, q_out);
+    *s = sin_le_arg(sin_of_phase(phase, q_out), a, q_in, q_out);
     *c = cos_of_phase(phase, q_out);
 }
 
@@ -373,18 +428,31 @@ int32_t iq_cos_pu(int32_t a, int q)
  * 1.65, so y's error is < 62 * 1.65 * sqrt(2) < 145 units against x >= 2^60 * 1.64, an angle
  * error < 2^-53.3 rad; the table's rounding adds < 31 units of 2^-64 turn.  In all
  * < 2^-53 rad = 2^-55.6 turn: < 2^-25.6 LSB at Q30 (turns) and < 2^-24 LSB at Q29 (rad). */
+/*@ requires 0 < num < den < 4294967296;
+    ensures \result <= PHASE_EIGHTH;
+    assigns \nothing; */
 static uint64_t atan_phase_of_ratio(uint64_t num, uint64_t den)
 {
     uint64_t x = den, y = num;
     int y_neg = 0;
     int64_t z = 0;
     int step, i;
+    /*@ loop invariant step == 32 || step == 16 || step == 8 || step == 4 || step == 2 ||
+                       step == 1 || step == 0;
+        loop assigns step, x, y;
+        loop variant step; */
     for (step = 32; step > 0; step /= 2) { /* steps 32, 16, 8, 4, 2, 1 */
         if (x < (UINT64_C(1) << (61 - step))) {
             x <<= step; /* < 2^61 */
             y <<= step; /* y <= x */
         }
     }
+    /*@ assert wp_atan_table: \forall integer j; 0 <= j < CORDIC_STEPS ==>
+                                  ATAN_PHASE[j] <= (1 << (62 - j)); */
+    /*@ loop invariant 0 <= i <= CORDIC_STEPS;
+        loop invariant -(Q63_ONE - (1 << (63 - i))) <= z <= Q63_ONE - (1 << (63 - i));
+        loop assigns i, x, y, y_neg, z;
+        loop variant CORDIC_STEPS - i; */
     for (i = 0; i < CORDIC_STEPS; i++) {
         uint64_t dx = y >> i;
         uint64_t dy = x >> i;
@@ -412,6 +480,9 @@ static uint64_t atan_phase_of_ratio(uint64_t num, uint64_t den)
  *           = 1/4 - atan(t)        |y| >  |x|         (turns)
  * then 1/2 - angle for x < 0.  Exact cases: y == 0 (0 or 1/2 turn), x == 0 (1/4 turn),
  * |x| == |y| (1/8 or 3/8 turn) and atan2(0, 0) = 0. */
+/*@ ensures \result <= PHASE_HALF;
+    ensures y == 0 && x >= 0 ==> \result == 0;
+    assigns \nothing; */
 static uint64_t atan2_phase_mag(int32_t y, int32_t x)
 {
     uint64_t ax = abs_u32(x), ay = abs_u32(y);

@@ -16,13 +16,19 @@ void lat_init(lat_buf_t *b)
     b->fill = 1; /* the zero sums at start-up are the first entry */
 }
 
+/* sum + v modulo 2^32, for a signed v, without converting a negative value to unsigned
+ * (defined in C, but a conversion CBMC's --conversion-check rightly flags as a hazard). */
+static uint32_t add_mod(uint32_t sum, int32_t v)
+{
+    return v >= 0 ? sum + (uint32_t)v : sum - (uint32_t)(-(int64_t)v);
+}
+
 void lat_push(lat_buf_t *b, const pose_t *motion)
 {
     uint16_t next = (uint16_t)(b->head + 1u == K_LAT_BUF_LEN ? 0u : b->head + 1u);
-    /* Modulo 2^32: converting a negative int32 to uint32 is defined (adds 2^32). */
-    b->sx[next] = b->sx[b->head] + (uint32_t)motion->x_m;
-    b->sy[next] = b->sy[b->head] + (uint32_t)motion->y_m;
-    b->st[next] = b->st[b->head] + (uint32_t)motion->theta;
+    b->sx[next] = add_mod(b->sx[b->head], motion->x_m);
+    b->sy[next] = add_mod(b->sy[b->head], motion->y_m);
+    b->st[next] = add_mod(b->st[b->head], motion->theta);
     b->head = next;
     if (b->fill < K_LAT_BUF_LEN) {
         b->fill++;
@@ -44,24 +50,31 @@ static uint16_t back(const lat_buf_t *b, uint16_t ticks)
     return (uint16_t)(b->head >= n ? b->head - n : b->head + K_LAT_BUF_LEN - n);
 }
 
-/* Motion between the entries `older` and `newer` ticks back (older >= newer). */
-static void motion_between(const lat_buf_t *b, uint16_t older, uint16_t newer, pose_t *m)
+/* Motion between the entries `older` and `newer` ticks back (older >= newer).  It is the
+ * sum of at most K_LAT_BUF_LEN - 1 pushed motions, each within one tick's range, so it lies
+ * in LAT_MOTION / LAT_TURN by construction; the clamp guards the EKF against a corrupted
+ * buffer (the proofs take the buffer's contents as arbitrary) and never acts otherwise
+ * (tests/test_latency.py). */
+static void motion_between(const lat_buf_t *b, uint16_t older, uint16_t newer, int32_t pos_max,
+                           int32_t turn_max, pose_t *m)
 {
     uint16_t i = back(b, older), j = back(b, newer);
-    m->x_m = wrapped_diff(b->sx[j], b->sx[i]);
-    m->y_m = wrapped_diff(b->sy[j], b->sy[i]);
-    m->theta = wrapped_diff(b->st[j], b->st[i]);
+    m->x_m = fx_clamp(wrapped_diff(b->sx[j], b->sx[i]), -pos_max, pos_max);
+    m->y_m = fx_clamp(wrapped_diff(b->sy[j], b->sy[i]), -pos_max, pos_max);
+    m->theta = fx_clamp(wrapped_diff(b->st[j], b->st[i]), -turn_max, turn_max);
 }
 
 void lat_motion(const lat_buf_t *b, uint16_t ticks, pose_t *m)
 {
-    motion_between(b, ticks, 0, m);
+    motion_between(b, ticks, 0, LAT_MOTION_MAX, LAT_TURN_MAX, m);
 }
 
-/* ((a / 2)^2) in Q_COV for a displacement a in Q(q). */
+/* ((a / 2)^2) in Q_COV for a displacement a in Q(q), |a| <= LAT_SPREAD_MAX.  Squared as
+ * |a| * |a| so that a non-relational analysis (Eva) also sees a result >= 0. */
 static int32_t half_squared(int32_t a, int q)
 {
-    return fx_mul(a, q + 1, a, q + 1, Q_COV);
+    int32_t m = fx_abs(a);
+    return fx_mul(m, q + 1, m, q + 1, Q_COV);
 }
 
 void lat_compensate(const lat_buf_t *b, uint16_t latency_ms, uint16_t jitter_ms,
@@ -73,7 +86,9 @@ void lat_compensate(const lat_buf_t *b, uint16_t latency_ms, uint16_t jitter_ms,
     z_now->x_m = z->x_m + m.x_m;
     z_now->y_m = z->y_m + m.y_m;
     z_now->theta = angle_add(z->theta, m.theta);
-    motion_between(b, (uint16_t)(latency_ms + jitter_ms), (uint16_t)(latency_ms - jitter_ms), &spread);
+    /* 2 jitter ticks of motion: at most LAT_SPREAD (the same guard as in lat_motion). */
+    motion_between(b, (uint16_t)(latency_ms + jitter_ms), (uint16_t)(latency_ms - jitter_ms),
+                   LAT_SPREAD_MAX, LAT_SPREAD_TURN_MAX, &spread);
     r_extra[0] = half_squared(spread.x_m, Q_POS);
     r_extra[1] = half_squared(spread.y_m, Q_POS);
     r_extra[2] = half_squared(spread.theta, Q_ANGLE);

@@ -16,8 +16,10 @@ void odo_enc_init(odo_enc_t *e)
  * same with a 16-bit int (where uint16_t promotes to unsigned int) and a 32-bit int. */
 static int32_t counter_change(uint16_t now, uint16_t last)
 {
-    uint16_t d = (uint16_t)(now - last);
-    return d >= 0x8000u ? (int32_t)d - INT32_C(65536) : (int32_t)d;
+    /* In uint32: the difference wraps (defined), the mask keeps it below 2^16, and no
+     * negative value is converted to unsigned (whatever the width of int). */
+    uint32_t d = ((uint32_t)now - (uint32_t)last) & UINT32_C(0xFFFF);
+    return d >= UINT32_C(0x8000) ? (int32_t)d - INT32_C(65536) : (int32_t)d;
 }
 
 int odo_encoder_delta(odo_enc_t *e, uint16_t raw_l, uint16_t raw_r, int16_t *dn_l, int16_t *dn_r)

@@ -32,7 +32,7 @@
 /* Bearings come from iq_atan2 in the finest format that holds +-pi (it allows q <= 29): to
  * within about 2^-30 rad, so the rotated direction table points as accurately whatever
  * Q_ANGLE is. */
-#define Q_BEARING 29
+/* Q_BEARING is defined in iq_config.h (the proofs restrict atan2 to it and Q_ANGLE). */
 
 /* A unit vector, Q_TRIG. */
 typedef struct {

@@ -33,6 +33,9 @@ from . import config
 TOP = config.TOP
 FW_INC = TOP / "firmware" / "include"
 UMBRELLA = "firmware.h"
+# Host-only headers declared to the binding after the umbrella (not part of the firmware's
+# public interface, nor of the target build): the fuzzer's batched entry points.
+HOST_HEADERS = tuple(h for h in ("host_batch.h",) if (FW_INC / h).exists())
 FAKE_LIBC = Path(__file__).resolve().parent / "fake_libc"
 VARIANTS = ("host", "checked", "san")
 
@@ -53,7 +56,11 @@ def _module_name(variant: str, cfg_name: str) -> str:
 
 def _preprocess(flags: list[str], cfg_inc: Path, extra: list[str]) -> str:
     cmd = ["gcc", "-E", "-P", "-nostdinc", f"-I{FAKE_LIBC}", f"-I{cfg_inc}", f"-I{FW_INC}",
-           "-DIQP_BINDING", *flags, *extra, str(FW_INC / UMBRELLA)]
+           "-DIQP_BINDING", *flags, *extra]
+    # gcc -E reads one input file: with a host header, the umbrella comes first by -include
+    # (HOST_HEADERS holds at most one).
+    cmd += (["-include", str(FW_INC / UMBRELLA), str(FW_INC / HOST_HEADERS[0])] if HOST_HEADERS
+            else [str(FW_INC / UMBRELLA)])
     return subprocess.run(cmd, check=True, capture_output=True, text=True).stdout
 
 
@@ -108,7 +115,8 @@ def build(variant: str, cfg_dir: Path, flags: list[str]) -> Path:
     if variant in ("checked", "san"):
         compile_args.append("-DIQP_CHECKED")
     name = _module_name(variant, cfg_dir.name)
-    ffi.set_source(name, f'#include "{UMBRELLA}"\n',
+    source = f'#include "{UMBRELLA}"\n' + "".join(f'#include "{h}"\n' for h in HOST_HEADERS)
+    ffi.set_source(name, source,
                    include_dirs=[str(cfg_inc), str(FW_INC)],
                    extra_objects=[str(var_dir / "libfirmware.a")],
                    extra_compile_args=compile_args, extra_link_args=link_args)

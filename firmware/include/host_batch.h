@@ -1,0 +1,27 @@
+/*
+ * host_batch.h - batched entry points of the host build for the differential fuzzer
+ * (fuzz/, docs/fuzz.md).  Host builds only: host_batch.c compiles to nothing in the target
+ * build (IQP_TARGET), and nothing in the firmware calls these functions.
+ *
+ * The fuzzer runs hundreds to thousands of independent robots ("lanes") side by side; one
+ * call from Python per tick (closed loop) or per K ticks (open-loop segments) instead of one
+ * per robot and tick is what makes 10^5 checked ticks per second possible.
+ */
+#ifndef IQP_HOST_BATCH_H
+#define IQP_HOST_BATCH_H
+
+#include <stdint.h>
+
+#include "control.h"
+
+/* K ticks of B robots.  The arrays are tick-major: element [k * lanes + b] holds lane b's
+ * inputs, outputs and trace of tick k (numpy arrays of shape (K, B)).  trace may be NULL
+ * (the production path fw_tick, no instrumentation). */
+void fw_batch_run(fw_t *fw, const fw_inputs_t *in, fw_outputs_t *out, fw_trace_t *trace,
+                  uint32_t lanes, uint32_t ticks);
+
+/* fw_init of B robots from B start poses with the same initial variances. */
+void fw_batch_init(fw_t *fw, const pose_t *start, int32_t var_pos, int32_t var_theta,
+                   uint32_t lanes);
+
+#endif /* IQP_HOST_BATCH_H */

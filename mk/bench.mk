@@ -1,0 +1,55 @@
+# mk/bench.mk - make bench: firmware cost per 1 ms tick, memory, proof and fuzz timings
+# (docs/bench.md).  Writes reports/bench.json, reports/bench.png and docs/bench-table.md.
+#
+#   make bench                 measure; proof times are read from reports/prove/summary.json
+#   make bench BENCH_PROVE=1   also run `make prove` twice (cold: this configuration's proof
+#                              results removed first; then an unchanged rerun): ~15+ min
+#   BENCH_REPEAT=3             runs of the Cortex-M0 image (counts must agree)
+
+BENCH_DIR := $(CFG_DIR)/bench
+BENCH_REPEAT ?= 3
+BENCH_SRCS := driver frames matrix_loop ekf_joint ekf_float
+BENCH_HDRS := $(wildcard $(TOP)/bench/*.h)
+BENCH_CPP = $(FW_CPPFLAGS) -I$(TOP)/bench
+BENCH_WARN := $(filter-out -Wmissing-prototypes -Wfloat-equal,$(WARN_FLAGS))
+
+# host: the driver linked against this configuration's libfirmware.a, run under callgrind
+$(BENCH_DIR)/host/%.o: $(TOP)/bench/%.c $(BENCH_HDRS) $(FW_HDRS) $(CFG_HDR)
+	@mkdir -p $(dir $@)
+	$(V_CMD)$(CC) -std=c99 -O2 -g $(BENCH_WARN) $(BENCH_CPP) -c $< -o $@
+$(BENCH_DIR)/bench_host: $(patsubst %,$(BENCH_DIR)/host/%.o,$(BENCH_SRCS) rt_host) $(HOST_LIB_A)
+	$(V_CMD)$(CC) -o $@ $^ -lm
+
+# Cortex-M0: the driver linked against the target objects of mk/target.mk, run under qemu-arm
+BENCH_M0_FW_OBJS = $(filter-out $(M0_DIR)/obj/main_m0.o,$(M0_OBJS))
+$(BENCH_DIR)/m0/%.o: $(TOP)/bench/%.c $(BENCH_HDRS) $(FW_HDRS) $(CFG_HDR) | $(SETUP_STAMP)
+	@mkdir -p $(dir $@)
+	$(V_CMD)$(M0_CC) $(filter-out -fcallgraph-info=su -Wno-missing-prototypes,$(M0_FLAGS)) \
+	  $(filter-out -Wmissing-prototypes -Wfloat-equal,$(BENCH_WARN)) $(BENCH_CPP) -c $< -o $@
+$(BENCH_DIR)/bench_m0.elf: $(patsubst %,$(BENCH_DIR)/m0/%.o,$(BENCH_SRCS) rt_m0) $(BENCH_M0_FW_OBJS)
+	$(V_CMD)$(M0_CC) -mcpu=cortex-m0 -mthumb -mfloat-abi=soft -nostartfiles --specs=nano.specs \
+	  --specs=nosys.specs -Wl,--gc-sections -o $@ $^ -lm -lgcc
+
+BENCH_PROVE_ARGS :=
+ifeq ($(BENCH_PROVE),1)
+BENCH_PROVE_ARGS := --prove-cold $(BENCH_DIR)/prove-cold.json --prove-rerun $(BENCH_DIR)/prove-rerun.json
+endif
+
+bench: $(SETUP_STAMP) build target-check $(BENCH_DIR)/bench_host $(BENCH_DIR)/bench_m0.elf ## cost per 1 ms tick (F2812 model, Cortex-M0), memory, prove and fuzz timings: reports/bench.json
+ifeq ($(BENCH_PROVE),1)
+	rm -rf $(CFG_DIR)/proofs
+	$(MAKE) --no-print-directory prove || true
+	cp $(TOP)/reports/prove/summary.json $(BENCH_DIR)/prove-cold.json
+	$(MAKE) --no-print-directory prove || true
+	cp $(TOP)/reports/prove/summary.json $(BENCH_DIR)/prove-rerun.json
+endif
+	@echo "bench: fuzz throughput (fuzz/sim.py + fuzz/diff.py)"
+	@$(PY) $(TOP)/bench/fuzz_bench.py --json $(BENCH_DIR)/fuzz.json \
+	  $(foreach v,$(Q_VARS) ANGLE_UNIT ODO_MODEL ODO_PARAMS,$(if $($(v)),$(v)=$($(v)))) >/dev/null
+	@$(PY) $(TOP)/bench/bench.py --host-bin $(BENCH_DIR)/bench_host --m0-elf $(BENCH_DIR)/bench_m0.elf \
+	  --target-json $(TOP)/reports/target/$(CFG_NAME).json --prove-summary $(TOP)/reports/prove/summary.json \
+	  $(BENCH_PROVE_ARGS) --fuzz-json $(BENCH_DIR)/fuzz.json --config $(CFG_NAME) --repeat $(BENCH_REPEAT) \
+	  --out $(TOP)/reports/bench.json --png $(TOP)/reports/bench.png
+	@$(PY) $(TOP)/bench/table.py
+	@cat $(TOP)/docs/bench-table.md
+.PHONY: bench

@@ -1,0 +1,64 @@
+# mk/robust.mk - robustness: the radio fuzzer and the long closed-loop soak (docs/robustness.md).
+#
+#   make fuzz-radio FUZZ_TIME=3600   libFuzzer campaign (ASan + UBSan + IQP_CHECKED) over the
+#                                    committed seed corpus; crashes and hangs are saved to
+#                                    fuzz/radio_corpus/regressions/ and fail the target
+#   make fuzz-radio-corpus           regenerate the seed corpus (robust/gen_corpus.py)
+#   make soak TICKS=1000000          closed-loop run in the trapping build: invariants every
+#                                    tick, NEES against its chi-square bounds (docs/img/)
+
+FUZZ_CC := clang
+ROBUST_DIR := $(CFG_DIR)/robust
+RADIO_CORPUS := $(TOP)/fuzz/radio_corpus
+RADIO_REGRESSIONS := $(RADIO_CORPUS)/regressions
+FUZZ_RADIO := $(ROBUST_DIR)/fuzz_radio
+# The firmware without the hardware layer's batch helpers is all one needs; linking all of it
+# keeps the fuzzer in step with the build.
+FUZZ_SAN := -fsanitize=fuzzer,address,undefined -fno-sanitize-recover=all -fno-omit-frame-pointer
+FUZZ_CFLAGS := -std=c99 -O1 -g -DIQP_CHECKED $(FUZZ_SAN) -Wall -Wextra -Werror -Wno-unused-function
+FUZZ_RADIO_SRC := $(TOP)/robust/fuzz_radio.c
+
+$(FUZZ_RADIO): $(FUZZ_RADIO_SRC) $(FW_SRCS) $(FW_HDRS) $(CFG_HDR) | $(SETUP_STAMP)
+	@mkdir -p $(dir $@)
+	@echo "  FUZZ-CC $(notdir $@)"
+	$(V_CMD)$(FUZZ_CC) $(FUZZ_CFLAGS) $(FW_CPPFLAGS) -o $@ $(FUZZ_RADIO_SRC) $(FW_SRCS)
+
+# Seeded bugs the fuzzer must find (tests/test_robust.py): radio.c with one line changed.
+#   reject_writes  a speed-range rejection overwrites the command before it returns
+#   buf_overrun    the packet buffer takes one byte more than it has
+#   violation_missed  a Manchester violation in the last chip pair of a raw byte goes unseen
+RADIO_MUTANT_reject_writes := s/return RADIO_REASON_SPEED_RANGE;/{ *cmd = c; return RADIO_REASON_SPEED_RANGE; }/
+RADIO_MUTANT_buf_overrun := s/rx->count < RADIO_PACKET_BYTES - 1/rx->count < RADIO_PACKET_BYTES/
+RADIO_MUTANT_violation_missed := s/\& 0x55u) != 0x55u/\& 0x54u) != 0x54u/
+RADIO_MUTANTS := reject_writes buf_overrun violation_missed
+.PRECIOUS: $(ROBUST_DIR)/mutant_%/radio.c
+$(ROBUST_DIR)/mutant_%/radio.c: $(FW_SRC_DIR)/radio.c $(TOP)/mk/robust.mk
+	@mkdir -p $(dir $@)
+	@sed -e '$(RADIO_MUTANT_$*)' $< > $@
+	@! cmp -s $< $@ || { echo "mutant $* did not change radio.c"; rm -f $@; exit 1; }
+$(ROBUST_DIR)/fuzz_radio_%: $(ROBUST_DIR)/mutant_%/radio.c $(FUZZ_RADIO_SRC) $(FW_SRCS) $(FW_HDRS) $(CFG_HDR)
+	@echo "  FUZZ-CC $(notdir $@)"
+	$(V_CMD)$(FUZZ_CC) $(FUZZ_CFLAGS) -Wno-error $(FW_CPPFLAGS) -I$(FW_SRC_DIR) -o $@ $(FUZZ_RADIO_SRC) \
+	  $(filter-out $(FW_SRC_DIR)/radio.c,$(FW_SRCS)) $<
+
+fuzz-radio-build: $(FUZZ_RADIO) $(addprefix $(ROBUST_DIR)/fuzz_radio_,$(RADIO_MUTANTS)) ## build the radio fuzzer and its seeded-bug twins
+	@echo $(FUZZ_RADIO)
+
+FUZZ_RADIO_TIME := $(or $(FUZZ_TIME),600)
+FUZZ_RADIO_JOBS := $(or $(JOBS),1)
+fuzz-radio: $(FUZZ_RADIO) ## libFuzzer campaign of the radio decoder (FUZZ_TIME=s, JOBS=n, SEED=n)
+	@nice -n 15 $(PY) -m robust.fuzz_radio --binary $(FUZZ_RADIO) --time $(FUZZ_RADIO_TIME) \
+	  --jobs $(FUZZ_RADIO_JOBS) --seed $(or $(SEED),0) --work $(ROBUST_DIR)/corpus \
+	  --report $(TOP)/reports/robust/fuzz_radio.json
+
+fuzz-radio-corpus: $(SETUP_STAMP) $(CFG_HDR) ## regenerate the committed radio seed corpus
+	@$(PY) -m robust.gen_corpus $(RADIO_CORPUS)
+
+# --- soak ------------------------------------------------------------------------------
+TICKS ?= 1000000
+SOAK_WORLDS ?= 4
+soak: $(SETUP_STAMP) $(san_DIR)/bind/.built ## closed-loop soak in the trapping build (TICKS=, SOAK_WORLDS=, SEED=)
+	@nice -n 15 $(PY) -m robust.soak --ticks $(TICKS) --worlds $(SOAK_WORLDS) --seed $(or $(SEED),1) \
+	  --out $(TOP)/reports/robust --img $(TOP)/docs/img
+
+.PHONY: fuzz-radio fuzz-radio-build fuzz-radio-corpus soak

@@ -1,0 +1,10 @@
+/* cov_sat_off: any 64-bit value saturated into the covariance invariant, unchanged when inside. */
+#include "cov.h"
+
+void harness(void);
+
+void harness(void)
+{
+    int64_t v;
+    cov_sat_off(v);
+}

@@ -1,0 +1,6 @@
+# The covariance update of a scalar x correction (4.11): P - K P_i. saturated into COV_OK.
+FUNCTION = cov_update_x
+USES = cov_sat_diag cov_sat_off
+SOURCES = matrix_gen.c cov.c
+UNWIND = 10
+include ../../Makefile.common

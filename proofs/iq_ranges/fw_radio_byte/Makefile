@@ -1,0 +1,8 @@
+# One radio byte in the tick: for any byte, the state stays within FW_OK and a global-vision
+# fix handed on is on the field (lat_compensate's precondition).
+FUNCTION = fw_radio_byte
+USES = radio_receive bhv_command angle_to_rad sensor_pose sensor_mm_to_m
+SOURCES = control.c
+UNWIND = 10
+CBMC_FLAGS = --object-bits 12
+include ../../Makefile.common

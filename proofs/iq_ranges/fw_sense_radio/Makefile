@@ -1,0 +1,9 @@
+# The radio stage of the tick: for any bytes (any count), the state stays within FW_OK and a
+# global-vision fix handed on is on the field (lat_compensate's precondition).
+FUNCTION = fw_sense_radio
+USES = fw_radio_byte
+SOURCES = control.c
+UNWIND = 10
+LOOP_CONTRACTS = 1
+CBMC_FLAGS = --object-bits 12
+include ../../Makefile.common

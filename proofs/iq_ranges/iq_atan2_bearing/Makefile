@@ -1,0 +1,5 @@
+# iq_atan2 at Q_BEARING, one of the formats the firmware calls it with (IQ_Q_* under IQP_PROOF_Q).
+FUNCTION = iq_atan2
+SOURCES = iqmath.c
+UNWIND = 70
+include ../../Makefile.common

@@ -1,0 +1,5 @@
+# lat_push: one tick's motion into the ring buffer (10.6).
+FUNCTION = lat_push
+SOURCES = latency.c angle.c iqmath.c
+UNWIND = 10
+include ../../Makefile.common

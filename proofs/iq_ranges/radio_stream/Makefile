@@ -1,0 +1,6 @@
+# Any stream of STREAM_BYTES raw bytes from the idle receiver: memory-safe, every loop within its bound (terminates), and after every byte: exactly one counter moves, a rejection leaves the command unchanged and the decoder as after radio_rx_init.
+SOURCES = radio.c
+UNWIND = 23
+# about 60 s of CPU per data model (22 unrolled calls of the real receiver)
+TIMEOUT = 300
+include ../../Makefile.common

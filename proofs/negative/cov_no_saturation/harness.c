@@ -1,0 +1,13 @@
+/* NEGATIVE: P + Q (4.8, 10.12, 10.19) with the saturation of cov.c removed (mutation.json).
+ * Must fail: a diagonal entry at P_MAX plus the collision noise v_max = P_MAX leaves the
+ * invariant. */
+#include "cov.h"
+
+void harness(void);
+
+void harness(void)
+{
+    cov_t *p;
+    int32_t qx, qy, qt;
+    cov_add_diag(p, qx, qy, qt);
+}
