@@ -7,7 +7,7 @@ include mk/config.mk
 include mk/build.mk
 include mk/target.mk
 # one file per area of the harness (fuzzing, bench, reports, robustness)
--include mk/fuzz.mk mk/bench.mk mk/report.mk mk/robust.mk
+-include mk/fuzz.mk mk/bench.mk mk/report.mk mk/robust.mk mk/errors.mk
 
 SETUP_STAMP := $(TOP)/.tools/stamps/setup-ok
 VARIANT ?= host

@@ -263,6 +263,8 @@ class Prepared:
     windows: dict[tuple[int, int], tuple[np.ndarray, np.ndarray, np.ndarray]]  # motion sums, ints
     obstacles: list[list[tuple[int, int, int, int]]]  # per world: (tick, number, x_mm, y_mm)
     prev: tuple[np.ndarray, ...] | None = None  # the state before each tick (_prev, _prev_phase)
+    obs_tables: tuple[np.ndarray, np.ndarray, np.ndarray] | None = None  # obstacle_tables()
+    vfh_failed: list[int] = dataclasses.field(default_factory=list)  # flat lanes with a VFH violation
 
 
 def _radio(C: Checker, rec: Any, p: Params, prep: dict[str, Any], sample: int = 1) -> None:
@@ -513,6 +515,11 @@ def stages(C: Checker, rec: Any, prep: Prepared, idx: Any, fw: Any, p: Params) -
         C.at = (flat // B, flat % B)
     # --- planner input, drive and the outputs ----------------------------------------------
     _drive_stage(C, row, pout, prev_mode, prev_phase, f(prep.accepted), fw, p)
+    # --- VFH+ on the lanes where it ran (the sector histogram, the masks, the choice) --------
+    _plan_inputs(C, row, pout, fw)
+    sel = np.nonzero(row["avoid"].astype(bool))[0]
+    if sel.size:
+        vfh_stage(C, rec, prep, flat[sel], fw)
     C.at = None
 
 
@@ -682,3 +689,131 @@ def _pose_stage(C: Checker, name: str, row: Any, xmm: Any, ymm: Any, th: Any, ha
                 st2.P[:, i, j] = b.where(reloc, pmax if i == j else b.const(0), st2.P[:, i, j])
         E = np.where(reloc[:, None, None], 0.0, E)
     C.cmp_state(name, st2, pose_out, cov_out, e, E, t, have, st.th)
+
+
+# --- VFH+ -----------------------------------------------------------------------------------------
+
+def obstacle_tables(C: Checker, prep: Prepared, fw: Any) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+    """The firmware's obstacle table (fw_t.obs) after each accepted command 7 of each world:
+    (ticks (B, E) of the versions, positions (B, E + 1, M, 2) in Q_POS, valid masks (B, E + 1));
+    version 0 is fw_init's empty table.  The conversion mm -> Q_POS is sensor_mm_to_m's
+    (mm * K_M_PER_MM, rounded at bit 24, K_M_PER_MM = 2^(Q_POS+24)/1000 rounded), and each
+    converted value is checked against the exact mm / 1000 (0.5 LSB_p + 1e-6, the rounding of
+    the product and the constant's)."""
+    B, M = prep.B, fw.k("obstacle_max")
+    E = max([len(ev) for ev in prep.obstacles] + [0])
+    ticks = np.full((B, max(E, 1)), np.iinfo(np.int64).max, dtype=np.int64)
+    pos = np.zeros((B, E + 1, M, 2), dtype=np.int64)
+    valid = np.zeros((B, E + 1), dtype=np.int64)
+    kmm = fw.k("m_per_mm")
+    mm_all, q_all = [], []
+    for w, ev in enumerate(prep.obstacles):
+        for j, (t, num, xmm, ymm) in enumerate(ev):
+            pos[w, j + 1], valid[w, j + 1] = pos[w, j], valid[w, j]
+            for a, mm in enumerate((xmm, ymm)):
+                q = (int(mm) * kmm + (1 << 23)) >> 24
+                pos[w, j + 1, num, a] = q
+                mm_all.append(int(mm))
+                q_all.append(q)
+            valid[w, j + 1] |= 1 << num
+            ticks[w, j] = t
+    if mm_all:
+        C.at = None
+        lsb = C.lsb["POS"]
+        err = np.abs(np.array(q_all, dtype=float) - np.array(mm_all, dtype=float) / 1000 / lsb)
+        C._record("vfh.obstacle_mm", err, np.full(err.shape, 0.5 + 1e-6 + FLOAT_SLACK), lsb, 0)
+    return ticks, pos, valid
+
+
+def vfh_calls(C: Checker, rec: Any, prep: Prepared, idx: np.ndarray, fw: Any) -> tuple[Any, np.ndarray]:
+    """The vfh_evaluate calls of the flat lanes idx (all with trace.avoid), as the firmware
+    made them (plan() in control.c): the pose after the tick's corrections, the heading and
+    speed of the planner input, the goal of the behaviour, the obstacle table of that tick;
+    and the firmware's vfh_result_t rows."""
+    from fuzz.vfh_batch import Calls
+
+    if prep.obs_tables is None:
+        prep.obs_tables = obstacle_tables(C, prep, fw)
+    ticks, pos, valid = prep.obs_tables
+    f, flat = _lanes(prep, idx)
+    row = f(rec.traces)
+    t, w = flat // prep.B, flat % prep.B
+    ver = np.sum(ticks[w] <= t[:, None], axis=1)
+    calls = Calls(row["x"]["x_m"].astype(np.int64), row["x"]["y_m"].astype(np.int64),
+                  row["plan"]["heading_rad"].astype(np.int64), row["plan"]["speed_mps"].astype(np.int64),
+                  row["goal_x_m"].astype(np.int64), row["goal_y_m"].astype(np.int64),
+                  pos[w, ver], valid[w, ver])
+    return calls, row["vfh"]
+
+
+def vfh_stage(C: Checker, rec: Any, prep: Prepared, idx: np.ndarray, fw: Any) -> None:
+    """Every VFH+ call against the float64 reference (fuzz/vfh_batch.py), judged by the rules
+    of reference.vfh.compare: the obstacle masks and the goal clamp exactly, the goal
+    distance, bearing, turning radius and window limits within their tolerances, each sector's
+    distance within its interval, each sector's rule 1 and rule 2 bit and the chosen sector
+    wherever the reference lies farther than the documented epsilon from the decision
+    boundary (reference.vfh.Tol; the count of calls with some decision within epsilon is
+    `near_boundary["vfh.ambiguous"]`).  The lanes with a violation are kept in
+    prep.vfh_failed for the exact cross-check."""
+    from fuzz import vfh_batch as vb
+    from reference import vfh as rv
+
+    B = prep.B
+    calls, got = vfh_calls(C, rec, prep, idx, fw)
+    prm = rv.params_from_fw(fw)
+    tol = rv.Tol.of(prm)
+    bad, rvals = vb.check(calls, got, prm, tol)
+    C.at = (idx // B, idx % B)
+    n = len(idx)
+    for k in vb.CATEGORIES:
+        C._exact(f"vfh.{k}", bad[k], np.zeros(n, dtype=bool), 0)
+    any_bad = np.zeros(n, dtype=bool)
+    for k in vb.CATEGORIES:
+        any_bad |= bad[k]
+    prep.vfh_failed.extend(int(i) for i in idx[any_bad][:20])
+    lp, la = C.lsb["POS"], C.lsb["ANGLE"]
+    err = np.abs(got["goal_dist_m"] - rvals["goal_dist"] / lp)
+    C._record("vfh.goal_dist_lsb", err, np.full(n, 0.505 + FLOAT_SLACK), lp, 0)
+    err = np.abs(vb.wrap(got["goal_bearing_rad"] * la - rvals["goal_bearing"])) / la
+    C._record("vfh.goal_bearing_lsb", err, np.full(n, float(tol.heading) / la + FLOAT_SLACK), la, 0)
+    C.near["vfh.calls"] = C.near.get("vfh.calls", 0) + n
+    C.near["vfh.ambiguous"] = C.near.get("vfh.ambiguous", 0) + int(np.sum(bad["ambiguous"]))
+    C.near["vfh.no_free_sector"] = C.near.get("vfh.no_free_sector", 0) + int(np.sum(got["chosen"] < 0))
+    C.near["vfh.detour"] = C.near.get("vfh.detour", 0) + int(np.sum(got["chosen"] > 0))
+
+
+def _plan_inputs(C: Checker, row: Any, pout: np.ndarray, fw: Any) -> None:
+    """The planner's input (plan() in control.c): the speed is the mean of the previous
+    setpoints rounded (0.5 LSB_s); with VFH+ the steering direction, free distance, goal
+    distance and bearing and the blocked flag are the planner's result (exact, the distances
+    capped at PLAN_DIST_MAX); in the radian configurations the heading is the pose's."""
+    lib = fw.lib
+    pl = row["plan"]
+    planned = row["planned"].astype(bool)
+    avoid = row["avoid"].astype(bool)
+    mean = C.real(pout[:, 0] + pout[:, 1], "SPEED") / 2
+    C._cmp("plan.speed", pl["speed_mps"], mean, 0.5, "SPEED", 0)
+    if not fw.cfg.get("angle_deg"):
+        C._exact("plan.heading", np.where(planned, pl["heading_rad"], 0), np.where(planned, row["x"]["theta"], 0), 0)
+    v = row["vfh"]
+    cap = lib.PLAN_DIST_MAX
+    got = np.stack([pl["steer_rad"], pl["free_dist_m"], pl["goal_dist_m"], pl["goal_bearing_rad"], pl["blocked"]], 1)
+    want = np.stack([v["heading_rad"], np.minimum(v["free_m"], cap), np.minimum(v["goal_dist_m"], cap),
+                     v["goal_bearing_rad"], (v["chosen"] < 0).astype(np.int64)], 1)
+    C._exact("plan.from_vfh", np.where(avoid[:, None], got, 0), np.where(avoid[:, None], want, 0), 0)
+
+
+def vfh_cross_check(rec: Any, fw: Any, p: Params, lanes: np.ndarray) -> dict[str, float]:
+    """The float64 VFH+ path against reference.vfh (50 digits) on the flat lanes `lanes`
+    (those without trace.avoid are dropped): fuzz.vfh_batch.cross_check."""
+    from fuzz import vfh_batch as vb
+    from reference import vfh as rv
+
+    C = Checker(fw, p)
+    prep = prepare(C, rec, fw, p)
+    lanes = np.asarray(lanes, dtype=np.int64)
+    lanes = lanes[rec.traces.reshape(-1)["avoid"][lanes] != 0]
+    if not lanes.size:
+        return {}
+    calls, got = vfh_calls(C, rec, prep, lanes, fw)
+    return vb.cross_check(calls, got, rv.params_from_fw(fw), np.arange(len(lanes)))

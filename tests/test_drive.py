@@ -17,25 +17,33 @@ import numpy as np
 from hypothesis import given, settings
 from hypothesis import strategies as st
 
+from iqp.compare import Err, err, exact, over
 from reference import drive as rd
 from reference.backend import MP
 
 B = MP(50)
 
 
-@settings(derandomize=True, max_examples=400, deadline=None)
-@given(st.data())
-def test_speed_law(fw, pq, data):
+def speed_law_errors(fw, pq, s: int) -> list[Err]:
+    """drive_speed_law (11.3) at distance s (Q_POS) against the reference."""
     qs, qp = fw.bits("SPEED"), fw.bits("POS")
-    s = data.draw(st.integers(*fw.range("plan_dist")))
     v = fw.lib.drive_speed_law(s)
     ve = rd.speed_law(B.arr([mpmath.mpf(s) / 2**qp]), pq, B)[0]
     lsb = mpmath.mpf(2) ** -qs
     h = lsb / 2
     vv = 2 * pq.v("a_max") * mpmath.mpf(s) / 2**qp
     spread = (mpmath.sqrt(vv + h) - mpmath.sqrt(max(vv - h, 0))) / lsb
-    assert abs(v - ve / lsb) <= 0.5 + spread
-    assert 0 <= v <= fw.k("v_wheel_max")
+    return [err("v", v - ve / lsb, 0.5 + spread, qs, "m/s",
+                "0.5 + (sqrt(v^2 + h) - sqrt(v^2 - h)) / LSB, h = 0.5 LSB"),
+            exact("0 <= v <= V_WHEEL_MAX", 0 <= v <= fw.k("v_wheel_max"))]
+
+
+@settings(derandomize=True, max_examples=400, deadline=None)
+@given(st.data())
+def test_speed_law(fw, pq, data):
+    s = data.draw(st.integers(*fw.range("plan_dist")))
+    bad = over(speed_law_errors(fw, pq, s))
+    assert not bad, bad
 
 
 def test_speed_law_stops_at_the_target(fw):
@@ -43,19 +51,43 @@ def test_speed_law_stops_at_the_target(fw):
     assert fw.lib.drive_speed_law(fw.range("plan_dist")[1]) == fw.k("v_wheel_max")
 
 
-@settings(derandomize=True, max_examples=400, deadline=None)
-@given(st.data())
-def test_delta_angle(fw, pq, data):
+def delta_angle_errors(fw, pq, v: int, dpsi: int) -> list[Err]:
+    """drive_delta_angle (7.2.8) for forward speed v and heading error dpsi, against the
+    reference."""
     qs, qa = fw.bits("SPEED"), fw.bits("ANGLE")
-    v = data.draw(st.integers(*fw.range("robot_speed")))
-    dpsi = data.draw(st.integers(*fw.range("innov_angle_rad")))
     vl, vr = fw.ffi.new("int32_t *"), fw.ffi.new("int32_t *")
     fw.lib.drive_delta_angle(v, dpsi, vl, vr)
     el, er = rd.delta_angle(B.arr([mpmath.mpf(v) / 2**qs]), B.arr([mpmath.mpf(dpsi) / 2**qa]), pq, B)
-    assert abs(vl[0] - el[0] * 2**qs) <= 1.05
-    assert abs(vr[0] - er[0] * 2**qs) <= 1.05
     vmax = fw.k("v_wheel_max")
-    assert -vmax <= vl[0] <= vmax and -vmax <= vr[0] <= vmax
+    return [err("v_l", vl[0] - el[0] * 2**qs, 1.05, qs, "m/s", "2 * 0.52 (+1 %)"),
+            err("v_r", vr[0] - er[0] * 2**qs, 1.05, qs, "m/s", "2 * 0.52 (+1 %)"),
+            exact("|v_l|, |v_r| <= V_WHEEL_MAX", -vmax <= vl[0] <= vmax and -vmax <= vr[0] <= vmax)]
+
+
+@settings(derandomize=True, max_examples=400, deadline=None)
+@given(st.data())
+def test_delta_angle(fw, pq, data):
+    v = data.draw(st.integers(*fw.range("robot_speed")))
+    dpsi = data.draw(st.integers(*fw.range("innov_angle_rad")))
+    bad = over(delta_angle_errors(fw, pq, v, dpsi))
+    assert not bad, bad
+
+
+def ramp_errors(fw, pq, current: int, target: int) -> list[Err]:
+    """drive_ramp (2.14) against the reference: exact (a clamp of integers)."""
+    qs = fw.bits("SPEED")
+    got = fw.lib.drive_ramp(current, target)
+    want = rd.ramp(B.arr([mpmath.mpf(current) / 2**qs]), B.arr([mpmath.mpf(target) / 2**qs]), pq, B)[0]
+    return [err("v", got - want * 2**qs, 0, qs, "m/s", "exact")]
+
+
+@settings(derandomize=True, max_examples=300, deadline=None)
+@given(st.data())
+def test_ramp_against_reference(fw, pq, data):
+    current = data.draw(st.integers(*fw.range("wheel_speed")))
+    target = data.draw(st.integers(*fw.range("wheel_speed")))
+    bad = over(ramp_errors(fw, pq, current, target))
+    assert not bad, bad
 
 
 def test_delta_angle_turns_the_right_way(fw):

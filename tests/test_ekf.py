@@ -28,6 +28,7 @@ import pytest
 from hypothesis import assume, given, settings
 from hypothesis import strategies as st
 
+from iqp.compare import Err, cov_unit, err, exact, over
 from reference import angles as ra
 from reference import ekf as re
 from reference.backend import MP
@@ -110,12 +111,10 @@ def increment_of(fw, d) -> Increment:
                      r(d.dtheta, F.a), r(d.ds_m, F.p))
 
 
-@settings(derandomize=True, max_examples=300, deadline=None)
-@given(data=st.data())
-def test_predict_state_and_jacobian(fw, pq, data):
+def predict_state_errors(fw, pq, x: int, y: int, th: int, dn: tuple[int, int]) -> list[Err]:
+    """ekf_predict_state and ekf_jacobian (10.8, 10.11) from pose (x, y, th) with the
+    odometry step of pulses dn, against the reference."""
     F = Fmt(fw)
-    x, y, th = data.draw(pose_st(fw))
-    dn = data.draw(odo_st())
     d = fw.ffi.new("odo_delta_t *")
     fw.lib.odo_step(dn[0], dn[1], d)
     s, c = sincos(fw, th)
@@ -129,13 +128,22 @@ def test_predict_state_and_jacobian(fw, pq, data):
     ref, info = re.predict(st0, inc, np.array([dn[0]]), np.array([dn[1]]), np.array([False]), pq, B)
     lsb_p = mpmath.mpf(2) ** -F.p
     bound_xy = mpmath.mpf("0.5") + mpmath.mpf(2) ** -14
-    assert abs(pose.x_m - ref.x[0] / lsb_p) <= bound_xy
-    assert abs(pose.y_m - ref.y[0] / lsb_p) <= bound_xy
     dth = ra.diff(B.arr([F.real(pose.theta, F.a)]), ref.th, B)[0] * mpmath.mpf(2) ** F.a
-    assert abs(dth) <= 1
     lsb_t = mpmath.mpf(2) ** -F.t
-    assert abs(a13[0] - info.a13[0] / lsb_t) <= mpmath.mpf("0.503")
-    assert abs(a23[0] - info.a23[0] / lsb_t) <= mpmath.mpf("0.503")
+    return [err("x", pose.x_m - ref.x[0] / lsb_p, bound_xy, F.p, "m", "0.5 + 2^-14"),
+            err("y", pose.y_m - ref.y[0] / lsb_p, bound_xy, F.p, "m", "0.5 + 2^-14"),
+            err("theta", dth, 1, F.a, "rad", "1 (integer turn at a wrap; else exact)"),
+            err("a13", a13[0] - info.a13[0] / lsb_t, mpmath.mpf("0.503"), F.t, "m/rad", "0.503"),
+            err("a23", a23[0] - info.a23[0] / lsb_t, mpmath.mpf("0.503"), F.t, "m/rad", "0.503")]
+
+
+@settings(derandomize=True, max_examples=300, deadline=None)
+@given(data=st.data())
+def test_predict_state_and_jacobian(fw, pq, data):
+    x, y, th = data.draw(pose_st(fw))
+    dn = data.draw(odo_st())
+    bad = over(predict_state_errors(fw, pq, x, y, th, dn))
+    assert not bad, bad
 
 
 def test_straight_drive_moves_along_heading(fw):
@@ -155,13 +163,9 @@ def test_straight_drive_moves_along_heading(fw):
         assert min(abs(ang - deg), 360 - abs(ang - deg)) < 0.2, (deg, ang)
 
 
-@settings(derandomize=True, max_examples=300, deadline=None)
-@given(data=st.data(), psd=st.booleans())
-def test_cov_propagate(fw, pq, data, psd):
+def cov_propagate_errors(fw, cov: dict[str, int], a13: int, a23: int) -> list[Err]:
+    """cov_propagate (A P Aᵀ of 4.8 with 10.11) against the exact product."""
     F = Fmt(fw)
-    cov = data.draw(cov_st(fw, psd))
-    jl, jh = fw.range("jacobian")
-    a13, a23 = data.draw(st.integers(jl, jh)), data.draw(st.integers(jl, jh))
     p = fw.ffi.new("cov_t *", cov)
     fw.lib.cov_propagate(p, a13, a23)
     P = np.zeros((3, 3), dtype=object)
@@ -172,24 +176,50 @@ def test_cov_propagate(fw, pq, data, psd):
     amax = max(abs(F.real(a13, F.t)), abs(F.real(a23, F.t)))
     bound = {"xx": 0.5 + 0.5 * (1 + amax), "xy": 0.5 + 0.5 * (1 + amax), "yy": 0.5 + 0.5 * (1 + amax),
              "xt": 0.5, "yt": 0.5, "tt": 0}
-    for k, (i, j) in IDX.items():
-        err = abs(getattr(p, k) - R[i, j] * mpmath.mpf(2) ** F.c)
-        assert err <= bound[k], (k, err)
+    formula = {"xx": "0.5 + 0.5 (1 + |a|)", "xy": "0.5 + 0.5 (1 + |a|)", "yy": "0.5 + 0.5 (1 + |a|)",
+               "xt": "0.5", "yt": "0.5", "tt": "exact"}
+    return [err("P." + k, getattr(p, k) - R[i, j] * mpmath.mpf(2) ** F.c, bound[k], F.c, cov_unit(k),
+                formula[k]) for k, (i, j) in IDX.items()]
 
 
-@settings(derandomize=True, max_examples=200, deadline=None)
-@given(data=st.data())
-def test_predict_full_step_with_noise_flush(fw, pq, data):
-    """ekf_predict: state, A P Aᵀ, the pulse accumulator and the flush of 10.5, the collision
-    branch of 10.19, and the saturation into COV_OK."""
+@settings(derandomize=True, max_examples=300, deadline=None)
+@given(data=st.data(), psd=st.booleans())
+def test_cov_propagate(fw, pq, data, psd):
+    cov = data.draw(cov_st(fw, psd))
+    jl, jh = fw.range("jacobian")
+    a13, a23 = data.draw(st.integers(jl, jh)), data.draw(st.integers(jl, jh))
+    bad = over(cov_propagate_errors(fw, cov, a13, a23))
+    assert not bad, bad
+
+
+def process_noise_errors(fw, pq, ds: int, th: int) -> list[Err]:
+    """ekf_process_noise (10.12-10.15) for the distance ds (Q_POS, taken as exact) at heading
+    th, against the reference: 0.5 LSB_c (the final rounding) + the trig error times v
+    (< 1e-6 LSB_c); the Delta s term is 0 here (ds is the same integer on both sides)."""
     F = Fmt(fw)
-    x, y, th = data.draw(pose_st(fw))
-    cov = data.draw(cov_st(fw))
-    flush = fw.k("noise_flush_pulses")
-    pl = data.draw(st.integers(0, flush - 1))
-    pr = data.draw(st.integers(0, flush - 1 - pl))
-    dn = data.draw(odo_st())
-    coll = data.draw(st.booleans())
+    s, c = sincos(fw, th)
+    q = [fw.ffi.new("int32_t *") for _ in range(3)]
+    fw.lib.ekf_process_noise(ds, s, c, *q)
+    want = re.process_noise(B.arr([F.real(ds, F.p)]), B.arr([F.real(th, F.a)]), pq, B)
+    bound = mpmath.mpf("0.5") + mpmath.mpf("1e-6")
+    return [err(n, qi[0] - w[0] * mpmath.mpf(2) ** F.c, bound, F.c, u, "0.5 + 1e-6")
+            for n, qi, w, u in zip(("Q.xx", "Q.yy", "Q.tt"), q, want, ("m^2", "m^2", "rad^2"))]
+
+
+@settings(derandomize=True, max_examples=300, deadline=None)
+@given(data=st.data())
+def test_process_noise(fw, pq, data):
+    ds = data.draw(st.integers(*fw.range("noise_ds")))
+    th = data.draw(st.integers(0, 2 * fw.k("angle_half") - 1))
+    bad = over(process_noise_errors(fw, pq, ds, th))
+    assert not bad, bad
+
+
+def predict_full_errors(fw, pq, x: int, y: int, th: int, cov: dict[str, int], pl: int, pr: int,
+                        dn: tuple[int, int], coll: bool) -> list[Err]:
+    """ekf_predict: state, A P Aᵀ, the pulse accumulator and the flush of 10.5, the collision
+    branch of 10.19, and the saturation into COV_OK, against the reference."""
+    F = Fmt(fw)
     f = c_state(fw, x, y, th, cov, pl, pr)
     st0 = ref_state(fw, f)
     d = fw.ffi.new("odo_delta_t *")
@@ -198,15 +228,32 @@ def test_predict_full_step_with_noise_flush(fw, pq, data):
     fw.lib.ekf_predict(f, d, 1 if coll else 0, motion)
     ref, info = re.predict(st0, increment_of(fw, d), np.array([dn[0]]), np.array([dn[1]]),
                            np.array([coll]), pq, B)
-    assert (f.noise_pulses_l, f.noise_pulses_r) == (int(ref.pulses_l[0]), int(ref.pulses_r[0]))
+    out = [exact("pulses", (f.noise_pulses_l, f.noise_pulses_r) == (int(ref.pulses_l[0]), int(ref.pulses_r[0])))]
     a = max(abs(info.a13[0]), abs(info.a23[0]))
     for k, (i, j) in IDX.items():
-        err = abs(getattr(f.p, k) - ref.P[0, i, j] * mpmath.mpf(2) ** F.c)
         # A P Aᵀ (<= 1.003) + noise (0.5 + 1e-6) + the Jacobian's error (0.503 LSB_t) times
         # |P_i3| (<= P_MAX) twice
         bound = 1.003 + 0.5 + 1e-6 + 2 * 0.503 * 2.0 ** (F.c - F.t) * 4 * (1 + a)
-        assert err <= bound, (k, err, bound)
-    assert fw.lib.POSE_X_MIN <= f.x.x_m <= fw.lib.POSE_X_MAX
+        out.append(err("P." + k, getattr(f.p, k) - ref.P[0, i, j] * mpmath.mpf(2) ** F.c, bound, F.c,
+                       cov_unit(k), "1.003 + 0.5 + 1e-6 + 2 * 0.503 * 2^(c-t) * 4 (1 + |a|)"))
+    out.append(exact("pose in POSE_X", fw.lib.POSE_X_MIN <= f.x.x_m <= fw.lib.POSE_X_MAX))
+    return out
+
+
+@settings(derandomize=True, max_examples=200, deadline=None)
+@given(data=st.data())
+def test_predict_full_step_with_noise_flush(fw, pq, data):
+    """ekf_predict: state, A P Aᵀ, the pulse accumulator and the flush of 10.5, the collision
+    branch of 10.19, and the saturation into COV_OK."""
+    x, y, th = data.draw(pose_st(fw))
+    cov = data.draw(cov_st(fw))
+    flush = fw.k("noise_flush_pulses")
+    pl = data.draw(st.integers(0, flush - 1))
+    pr = data.draw(st.integers(0, flush - 1 - pl))
+    dn = data.draw(odo_st())
+    coll = data.draw(st.booleans())
+    bad = over(predict_full_errors(fw, pq, x, y, th, cov, pl, pr, dn, coll))
+    assert not bad, bad
 
 
 def test_noise_accumulates_until_representable(fw, pq):
@@ -252,50 +299,84 @@ def meas_st(fw, axis):
     return st.integers(0, 2 * fw.k("angle_half") - 1)
 
 
-@settings(derandomize=True, max_examples=400, deadline=None)
-@given(data=st.data(), axis=st.integers(0, 2), psd=st.booleans())
-def test_correct_scalar(fw, pq, data, axis, psd):
+def correct_scalar_errors(fw, pq, x: int, y: int, th: int, cov: dict[str, int], axis: int, z: int,
+                          r: int, compass: bool = False) -> list[Err] | None:
+    """ekf_correct_scalar (4.9-4.11) of component `axis` with fix z and variance r (or, with
+    compass=True, ekf_correct_compass with r_extra = r: variance K_R_COMPASS + r), against
+    the reference.  None where the reference lies within 1 LSB_c (in nu^2) of the gate."""
     F = Fmt(fw)
-    x, y, th = data.draw(pose_st(fw))
-    cov = data.draw(cov_st(fw, psd))
-    z = data.draw(meas_st(fw, axis))
-    r = data.draw(st.integers(fw.k("r_min"), fw.k("r_max")))
     f = c_state(fw, x, y, th, cov)
     st0 = ref_state(fw, f)
-    rc = fw.lib.ekf_correct_scalar(f, axis, z, r)
+    if compass:
+        assert axis == 2
+        rc = fw.lib.ekf_correct_compass(f, z, r)
+        r = fw.k("r_compass") + r
+    else:
+        rc = fw.lib.ekf_correct_scalar(f, axis, z, r)
     q_nu = F.a if axis == 2 else F.p
     zr = B.arr([F.real(z, q_nu)])
     ref, info = re.correct_scalar(st0, axis, zr, B.arr([F.real(r, F.c)]), np.array([True]), pq, B)
     # the gate: compare only away from its boundary (1 LSB_c in nu^2)
     g = pq.v("gate_sigma")
     dist = abs(info.nu[0] ** 2 - g * g * info.S[0]) * mpmath.mpf(2) ** F.c
-    assume(dist > 1)
-    assert (rc == fw.lib.EKF_REJECT_GATE) == bool(info.gated[0])
-    if rc == fw.lib.EKF_REJECT_GATE:
-        assert (f.x.x_m, f.x.y_m, f.x.theta) == (x, y, th)
-        assert all(getattr(f.p, k) == cov[k] for k in COV_FIELDS)
-        return
-    nu = abs(info.nu[0])
+    if not dist > 1:
+        return None
     lsb = lambda b: mpmath.mpf(2) ** -b  # noqa: E731
+    half = fw.k("angle_half")
     # A heading innovation that wrapped used the integer turn: it differs from the exact one
     # by |2 K_ANGLE_HALF - 2 pi 2^a| LSB_a (< 1), which K carries into every component.
     wrapped = axis == 2 and not (-mpmath.pi <= F.real(z, F.a) - F.real(th, F.a) < mpmath.pi)
-    d_turn = abs(2 * fw.k("angle_half") - 2 * mpmath.pi * mpmath.mpf(2) ** F.a) * lsb(F.a)
+    d_turn = abs(2 * half - 2 * mpmath.pi * mpmath.mpf(2) ** F.a) * lsb(F.a)
+    out = []
+    if axis == 2:
+        # the innovation itself (angle_diff, what ekf.c's innovation() returns), modulo 2 pi:
+        # exact unless the integer or the exact difference wrapped
+        nu_c = fw.lib.angle_diff(z, th)
+        e_nu = ra.diff(B.arr([F.real(nu_c, F.a)]), info.nu, B)[0] / lsb(F.a)
+        int_wrapped = not -half <= z - th < half
+        # (1e-30 LSB: the rounding of the reference's own 50-digit wrap)
+        out.append(err("nu", e_nu, d_turn / lsb(F.a) if wrapped or int_wrapped else 1e-30, F.a, "rad",
+                       "|2 K_ANGLE_HALF - 2 pi 2^a| if wrapped, else exact"))
+    gated_ok = (rc == fw.lib.EKF_REJECT_GATE) == bool(info.gated[0])
+    out.append(exact("gate", gated_ok, "the same decision (1 LSB_c from the boundary excluded)"))
+    if not gated_ok:
+        return out
+    if rc == fw.lib.EKF_REJECT_GATE:
+        out.append(exact("gated: state kept", (f.x.x_m, f.x.y_m, f.x.theta) == (x, y, th)))
+        out.append(exact("gated: P kept", all(getattr(f.p, k) == cov[k] for k in COV_FIELDS)))
+        return out
+    nu = abs(info.nu[0])
     for j, (got, want, qj) in enumerate([(f.x.x_m, ref.x[0], F.p), (f.x.y_m, ref.y[0], F.p),
                                          (f.x.theta, None, F.a)]):
         kj = abs(info.K[0, j])
         bound = 0.5 + nu * 0.5 * lsb(F.g) / lsb(qj) + (kj * d_turn / lsb(qj) if wrapped else 0)
+        formula = "0.5 + |nu| 0.5 LSB_g (+ |K_j| d_turn if wrapped)"
         if want is None:  # the heading: compared modulo 2 pi, + 1 LSB if it wrapped itself
-            err = abs(ra.diff(B.arr([F.real(got, F.a)]), ref.th, B)[0] / lsb(F.a))
+            e = ra.diff(B.arr([F.real(got, F.a)]), ref.th, B)[0] / lsb(F.a)
             bound += 1
+            formula = "1.5 + |nu| 0.5 LSB_g (+ |K_j| d_turn if wrapped)"
         else:
-            err = abs(got - want / lsb(qj))
-        assert err <= bound, (j, got, err, bound)
+            e = got - want / lsb(qj)
+        out.append(err(("x", "y", "theta")[j], e, bound, qj, "rad" if j == 2 else "m", formula))
     row = [st0.P[0, axis, k] for k in range(3)]
     for k, (i, j) in IDX.items():
         bound = 0.5 + abs(row[j]) * 0.5 * lsb(F.g) / lsb(F.c)
-        err = abs(getattr(f.p, k) - ref.P[0, i, j] / lsb(F.c))
-        assert err <= bound, (k, err, bound)
+        out.append(err("P." + k, getattr(f.p, k) - ref.P[0, i, j] / lsb(F.c), bound, F.c, cov_unit(k),
+                       "0.5 + |P_axis,k| 0.5 LSB_g"))
+    return out
+
+
+@settings(derandomize=True, max_examples=400, deadline=None)
+@given(data=st.data(), axis=st.integers(0, 2), psd=st.booleans())
+def test_correct_scalar(fw, pq, data, axis, psd):
+    x, y, th = data.draw(pose_st(fw))
+    cov = data.draw(cov_st(fw, psd))
+    z = data.draw(meas_st(fw, axis))
+    r = data.draw(st.integers(fw.k("r_min"), fw.k("r_max")))
+    errs = correct_scalar_errors(fw, pq, x, y, th, cov, axis, z, r)
+    assume(errs is not None)
+    bad = over(errs)
+    assert not bad, bad
 
 
 def test_gate_rejects_outlier_and_keeps_state(fw):

@@ -11,6 +11,7 @@ import numpy as np
 from hypothesis import given, settings
 from hypothesis import strategies as st
 
+from iqp.compare import Err, err, exact, over
 from reference import angles as ra
 from reference import latency as rl
 from reference.backend import MP
@@ -24,37 +25,49 @@ def fresh(fw):
     return b
 
 
-@settings(derandomize=True, max_examples=60, deadline=None)
-@given(data=st.data())
-def test_compensation_against_reference(fw, pp, data):
+def compensation_errors(fw, pp, motions: list[tuple[int, int, int]], lat: int, jitter: int,
+                        z: tuple[int, int, int]) -> list[Err]:
+    """lat_push of every motion, then lat_compensate of fix z (latency lat, jitter), against
+    the reference: x, y exact; theta <= 1 LSB_a; the widening 0.5 LSB_c."""
     qp, qa, qc = fw.bits("POS"), fw.bits("ANGLE"), fw.bits("COV")
-    tm = fw.range("tick_motion")
-    dt = fw.range("odo_dtheta")
-    n = data.draw(st.integers(0, 2 * fw.k("lat_buf_len")))
     b = fresh(fw)
     m = rl.Motions(1, pp, B)
     motion = fw.ffi.new("pose_t *")
-    for _ in range(n):
-        mx, my, mt = data.draw(st.integers(*tm)), data.draw(st.integers(*tm)), data.draw(st.integers(*dt))
+    for mx, my, mt in motions:
         motion.x_m, motion.y_m, motion.theta = mx, my, mt
         fw.lib.lat_push(b, motion)
         m.push(B.arr([mpmath.mpf(mx) / 2**qp]), B.arr([mpmath.mpf(my) / 2**qp]), B.arr([mpmath.mpf(mt) / 2**qa]))
-    jitter = data.draw(st.integers(0, fw.k("lat_jitter_max_ms")))
-    lat = data.draw(st.integers(jitter, fw.k("lat_buf_len") - 1 - jitter))
-    z = fw.ffi.new("pose_t *", {"x_m": data.draw(st.integers(0, fw.k("field_x"))),
-                                "y_m": data.draw(st.integers(0, fw.k("field_y"))),
-                                "theta": data.draw(st.integers(0, 2 * fw.k("angle_half") - 1))})
+    zc = fw.ffi.new("pose_t *", {"x_m": z[0], "y_m": z[1], "theta": z[2]})
     zn = fw.ffi.new("pose_t *")
     rx = fw.ffi.new("int32_t[3]")
-    fw.lib.lat_compensate(b, lat, jitter, z, zn, rx)
+    fw.lib.lat_compensate(b, lat, jitter, zc, zn, rx)
     (ex, ey, et), (wx, wy, wt) = rl.compensate(
-        m, lat, jitter, (B.arr([mpmath.mpf(z.x_m) / 2**qp]), B.arr([mpmath.mpf(z.y_m) / 2**qp]),
-                         B.arr([mpmath.mpf(z.theta) / 2**qa])), B)
-    assert zn.x_m == ex[0] * 2**qp and zn.y_m == ey[0] * 2**qp
-    assert abs(ra.diff(B.arr([mpmath.mpf(zn.theta) / 2**qa]), et, B)[0]) * 2**qa <= 1
-    for got, want in zip(rx, (wx, wy, wt)):
-        assert abs(got - want[0] * 2**qc) <= 0.5
-    assert fw.lib.MEAS_X_MIN <= zn.x_m <= fw.lib.MEAS_X_MAX
+        m, lat, jitter, (B.arr([mpmath.mpf(zc.x_m) / 2**qp]), B.arr([mpmath.mpf(zc.y_m) / 2**qp]),
+                         B.arr([mpmath.mpf(zc.theta) / 2**qa])), B)
+    out = [err("x", zn.x_m - ex[0] * 2**qp, 0, qp, "m", "exact"),
+           err("y", zn.y_m - ey[0] * 2**qp, 0, qp, "m", "exact"),
+           err("theta", ra.diff(B.arr([mpmath.mpf(zn.theta) / 2**qa]), et, B)[0] * 2**qa, 1, qa, "rad",
+               "1 (integer turn at a wrap)")]
+    for name, got, want, unit in zip(("R+.x", "R+.y", "R+.theta"), rx, (wx, wy, wt), ("m^2", "m^2", "rad^2")):
+        out.append(err(name, got - want[0] * 2**qc, 0.5, qc, unit, "0.5"))
+    out.append(exact("x in MEAS_X", fw.lib.MEAS_X_MIN <= zn.x_m <= fw.lib.MEAS_X_MAX))
+    return out
+
+
+@settings(derandomize=True, max_examples=60, deadline=None)
+@given(data=st.data())
+def test_compensation_against_reference(fw, pp, data):
+    tm = fw.range("tick_motion")
+    dt = fw.range("odo_dtheta")
+    n = data.draw(st.integers(0, 2 * fw.k("lat_buf_len")))
+    motions = [(data.draw(st.integers(*tm)), data.draw(st.integers(*tm)), data.draw(st.integers(*dt)))
+               for _ in range(n)]
+    jitter = data.draw(st.integers(0, fw.k("lat_jitter_max_ms")))
+    lat = data.draw(st.integers(jitter, fw.k("lat_buf_len") - 1 - jitter))
+    z = (data.draw(st.integers(0, fw.k("field_x"))), data.draw(st.integers(0, fw.k("field_y"))),
+         data.draw(st.integers(0, 2 * fw.k("angle_half") - 1)))
+    bad = over(compensation_errors(fw, pp, motions, lat, jitter, z))
+    assert not bad, bad
 
 
 def test_buffer_covers_the_largest_latency(fw):

@@ -55,6 +55,10 @@ def errors_lsb(fw, pp, dn_l: int, dn_r: int, arc: bool):
 
 BOUND = {"dl": 0.5 + 1e-7, "dr": 0.5 + 1e-7, "dtheta": 0.5 + 1e-7, "dx": 0.57, "dy": 1 + 2**-9,
          "ds": 1 + 2e-7}
+# the bounds above as the module docstring derives them (for docs/errors.md)
+FORMULA = {"dl": "0.5 + |dn| 2^-33 (+1e-7)", "dr": "0.5 + |dn| 2^-33 (+1e-7)",
+           "dtheta": "0.5 + |dn| 2^-33 (+1e-7)", "dx": "0.5 + 0.06 + 2^-10 + 0.002, used 0.57",
+           "dy": "1 + 2^-10, used 1 + 2^-9", "ds": "2 (0.5 + 1e-7)"}
 
 
 def grid() -> list[tuple[int, int]]:

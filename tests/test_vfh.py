@@ -1,58 +1,12 @@
 """The VFH+ planner (firmware/src/vfh.c, 5.7 / 11.2): hand-built scenes with known answers, and
 the firmware against the exact reference (reference/vfh.py) on generated scenes.
 
-Error analysis: why the firmware may differ from the exact reference, and by how much
-------------------------------------------------------------------------------------
-Notation: P = Q_POS, A = Q_ANGLE, T = Q_TRIG, S = Q_SPEED; u_X = 2^-X.  The reference uses the
-firmware's integer constants read exactly (reference.vfh, quantized=True), so only the
-arithmetic of vfh.c differs.  iq_atan2/iq_sincos_q are correctly rounded to within
-(0.5 + 2^-20) LSB, iq_mag is correctly rounded, iq_div rounds to nearest (IQmathLib.h).
-
-  bearing     beta_29 = iq_atan2 at Q29:  |beta_29 - beta| <= 0.51 * 2^-29.
-  (c, s)      iq_sincos_q(beta_29) at Q_T:  |c - cos beta| <= 0.51 u_T + 0.51 * 2^-29.
-  table       each component of cos/sin(j * 9 deg) rounded to Q_T:  <= 0.5 u_T.
-  rotation    d_x = round(c X - s Y):  |d_x - cos(beta + j 9deg)|
-                <= |dc|(|X| + |Y|) + (|c| + |s|) 0.5 u_T + 0.5 u_T
-                <= sqrt2 (0.51 u_T + 0.51 * 2^-29) + sqrt2 * 0.5 u_T + 0.5 u_T
-                <= 1.93 u_T + 1.45 * 2^-30,          so per component
-              EPS_DIR = 2 u_T + 1.5 * 2^-30  (3.3e-9 at T = 30).
-  walls       t = room / |d|, computed room * 2^T / |d_C| and rounded:  with |d_C - d| <=
-              EPS_DIR, t_C lies in [room/(|d| + EPS_DIR), room/(|d| - EPS_DIR)] +- 0.5 u_P, then
-              capped.  To first order that is 0.5 u_P + (t/|d|) EPS_DIR: one LSB unless the ray
-              grazes the wall (t/|d| large), where a tiny change of direction moves the hit
-              point far.  The test uses the exact interval (dist_interval below).
-  obstacles   |w| - R with w exact and R the same integer: +- 0.5 u_P (iq_mag's rounding).
-  distances   the minimum of the above and the cap: in [min of the lows, min of the highs].
-  wedges      the firmware tests the disc against edges that point within ~1.42 EPS_DIR rad
-              of the exact ones and have length 1 +- 1.42 EPS_DIR: the decision is exact
-              unless the disc is within 1.42 EPS_DIR (|w| + R) of the wedge; |w| <= VFH_DIST_MAX.
-              The sign of w . c_k (robot inside a disc) likewise: |w| * sqrt2 EPS_DIR.
-  inside      |w|^2 < R^2 in integers on both sides: exact.
-  rule 1      dist_C + slack < goal_C, goal_C = |g - p| +- 0.5 u_P: decided from the intervals.
-  radius      v^2 rounded to Q_S (0.5 u_S), times 1/(mu g) = 0.204 s^2/m, rounded to Q_P:
-              |r_C - r| <= 0.11 u_S + 0.5 u_P.
-  circles     the firmware compares |w|^2 -+ 2 r wn < 2 r R + R^2 with wn = w . n rounded to Q_P
-              (n from iq_sincos_q(psi): 0.51 u_T per component).  With f = |o - c|^2 - (r + R)^2
-              = -m (|o - c| + r + R), m the margin, and |o - c| + r + R >= max(|w|, r) + R:
-              |dm| <= 2 |dr| + 2 (0.5 u_P + 0.72 |w| u_T)
-                   <= 0.22 u_S + 2 u_P + 1.44 VFH_DIST_MAX u_T.
-  angles      vfh.c does its angle arithmetic in int64 at Q56 (table offsets and pi to 2^-57,
-              the wrap by a whole turn off by 2^-56 per turn): what is left is the bearings'
-              rounding at Q29.  gamma_C = wrap(beta + off_k - psi) and alpha_C = wrap(atan2(w) -
-              psi) are both within 0.51 * 2^-29 + 2^-54 of the truth, whatever Q_ANGLE is.
-              Window test gamma vs alpha: 1.03 * 2^-29; side test alpha vs 0 or +-pi likewise.
-  tie         |gamma_+k| vs |gamma_-k| share beta's error, their offsets are exact negatives
-              (the table is symmetric): the difference is off by <= 2 * 0.51 * 2^-29.
-  outputs     bearing and heading rounded to Q_A, a value rounding up to +pi reported as -pi:
-              u_A/2 + 0.52 * 2^-29, plus u_A/2 more in that fold (compared modulo 2 pi);
-              the window limits: u_A/2 + 0.52 * 2^-29.
-
-Every bound gets 10 % on top.  A decision whose reference margin lies within its bound may go
-either way; everything else must agree exactly, and every distance must lie in its interval.
+The error analysis (why the firmware may differ from the exact reference, and by how much) and
+the comparison with its tolerances live in reference/vfh.py (Tol, dist_interval, compare), so
+that the differential fuzzer (fuzz/vfh_batch.py) applies the same rules on every tick.
 """
 from __future__ import annotations
 
-import dataclasses
 import math
 import random
 import subprocess
@@ -75,25 +29,7 @@ N_SECTORS = 20
 
 # ---- the firmware, and scenes in physical units --------------------------------------------------
 
-@dataclasses.dataclass
-class CResult:
-    """vfh_result_t as plain Python integers."""
-
-    dist: list[int]
-    blocked: int
-    blocked_goal: int
-    blocked_turn: int
-    inside: int
-    ignored: int
-    chosen: int
-    heading: int
-    free: int
-    goal: tuple[int, int]
-    goal_dist: int
-    goal_bearing: int
-    turn_radius: int
-    window_right: int
-    window_left: int
+CResult = rv.CResult
 
 
 class Planner:
@@ -149,8 +85,6 @@ def pl() -> Planner:
     return Planner(load())
 
 
-# 0, +1, -1, +2, -2, ... +10: the order in which the search visits the sectors.
-SEARCH_ORDER = [0] + [j for k in range(1, N_SECTORS // 2 + 1) for j in dict.fromkeys((k, N_SECTORS - k))]
 
 
 def bits(*ks: int) -> int:
@@ -193,144 +127,17 @@ def contract_problems(pl: Planner, c: CResult) -> list[str]:
     return out
 
 
-# ---- tolerances (the derivation is in the module docstring) ---------------------------------------
+# ---- tolerances and the comparison (reference/vfh.py, shared with the fuzzer) ----------------------
 
-@dataclasses.dataclass(frozen=True)
-class Tol:
-    u_p: Any
-    eps_dir: Any
-    member: Any
-    circle: Any
-    radius: Any
-    angle: Any  # window and side decisions
-    tie: Any
-    heading: Any  # the bearing and heading outputs
-    window: Any  # the window outputs
-
-    @classmethod
-    def of(cls, pl: Planner) -> "Tol":
-        two = mpmath.mpf(2)
-        u_p, u_a, u_s, u_t = two ** -pl.P, two ** -pl.A, two ** -pl.S, two ** -pl.T
-        k = mpmath.mpf("1.1")
-        eps_dir = (2 * u_t + mpmath.mpf("1.5") * two ** -30) * k
-        dmax = pl.prm.dist_max
-        return cls(u_p=u_p, eps_dir=eps_dir,
-                   member=mpmath.mpf("1.42") * eps_dir * (dmax + pl.prm.enlarge) * k + u_p / 1000,
-                   circle=(mpmath.mpf("0.22") * u_s + 2 * u_p + mpmath.mpf("1.44") * dmax * u_t) * k,
-                   radius=(mpmath.mpf("0.11") * u_s + u_p / 2) * k,
-                   angle=mpmath.mpf("1.03") * two ** -29 * k,
-                   tie=mpmath.mpf("1.03") * two ** -29 * k,
-                   heading=(u_a + mpmath.mpf("0.52") * two ** -29) * k,
-                   window=(u_a / 2 + mpmath.mpf("0.52") * two ** -29) * k)
-
-
-def dist_interval(r: rv.VfhRef, k: int, tol: Tol, cap: Any) -> tuple[Any, Any]:
-    """Where the firmware's distance of sector k must lie (in metres)."""
-    half = tol.u_p / 2
-    eps = tol.eps_dir
-    if r.wall[k] == 0:  # moving towards a wall line the robot is beyond: exactly 0
-        lo_w = hi_w = mpmath.mpf(0)
-    else:
-        lo_w = hi_w = mpmath.inf
-        for room, comp in r.wall_axes[k]:
-            lo_w = min(lo_w, room / (comp + eps) - half)
-            hi_w = min(hi_w, room / (comp - eps) + half if comp > eps else mpmath.inf)
-    o = r.obstacle_dist[k]
-    return min(lo_w, o - half, cap), min(hi_w, o + half, cap)
-
-
-def rule2_ambiguous(r: rv.VfhRef, tol: Tol) -> bool:
-    """An obstacle near a circle's boundary, or meeting a circle near the side boundary."""
-    for i in r.circle_right:
-        if abs(r.circle_right[i]) <= tol.circle or abs(r.circle_left[i]) <= tol.circle:
-            return True
-        hits = r.circle_right[i] > 0 or r.circle_left[i] > 0
-        a = abs(r.side[i])
-        if hits and (a <= tol.angle or mpmath.pi - a <= tol.angle):
-            return True
-    return False
-
-
-def search_options(blocked: int, r: rv.VfhRef, tol: Tol) -> set[int]:
-    """The sectors the documented search may return on this blocked mask, with the tie decided
-    by the reference's turning angles unless they are within tolerance of a tie."""
-    def free(k: int) -> bool:
-        return not blocked >> k & 1
-
-    if free(0):
-        return {0}
-    for k in range(1, N_SECTORS // 2 + 1):
-        ccw, cw = k, N_SECTORS - k
-        if ccw != cw and free(ccw) and free(cw):
-            t = r.tie[k]
-            return {ccw, cw} if abs(t) <= tol.tie else ({ccw} if t < 0 else {cw})
-        if free(ccw) or free(cw):
-            return {ccw if free(ccw) else cw}
-    return {-1}
-
-
-def angle_close(a: Any, b: Any, tol: Any) -> bool:
-    return abs(rv.wrap(a - b)) <= tol
-
-
-def compare(pl: Planner, c: CResult, r: rv.VfhRef, tol: Tol) -> list[str]:
+def compare(pl: Planner, c: CResult, r: rv.VfhRef, tol: rv.Tol) -> list[str]:
     """Disagreements between the firmware and the reference beyond the derived tolerances."""
-    P, A = pl.P, pl.A
-    up, ua = mpmath.mpf(2) ** -P, mpmath.mpf(2) ** -A
-    cap = pl.prm.dist_max
-    bad = []
-    if c.inside != r.inside or c.ignored != r.ignored:
-        bad.append(f"obstacle masks: inside {c.inside:#x}/{r.inside:#x} ignored {c.ignored:#x}/{r.ignored:#x}")
-    if (c.goal[0] * up, c.goal[1] * up) != tuple(r.goal):
-        bad.append("goal clamp")
-    if abs(c.goal_dist * up - r.goal_dist) > up / 2 * mpmath.mpf("1.01"):
-        bad.append("goal distance")
-    if not angle_close(c.goal_bearing * ua, r.goal_bearing, tol.heading):
-        bad.append("goal bearing")
-    if abs(c.turn_radius * up - r.turn_radius) > tol.radius:
-        bad.append("turn radius")
-    r2_amb = rule2_ambiguous(r, tol)
-    if not r2_amb and not (abs(c.window_right * ua - r.window_right) <= tol.window
-                           and abs(c.window_left * ua - r.window_left) <= tol.window):
-        bad.append("turning window")
-    ambiguous = 0
-    for k in range(N_SECTORS):
-        member_amb = r.member[k] <= tol.member or r.wall_side[k] <= tol.eps_dir
-        lo, hi = dist_interval(r, k, tol, cap)
-        if not member_amb and not lo <= c.dist[k] * up <= hi:
-            bad.append(f"sector {k}: distance {float(c.dist[k] * up):.9f} not in "
-                       f"[{float(lo):.9f}, {float(hi):.9f}]")
-        g_lo, g_hi = r.goal_dist - up / 2, r.goal_dist + up / 2
-        slack = pl.prm.goal_slack
-        sure_free, sure_blocked = lo + slack >= g_hi, hi + slack < g_lo
-        amb1 = member_amb or not (sure_free or sure_blocked)
-        amb2 = r2_amb or abs(r.window[k]) <= tol.angle
-        if not amb1 and (c.blocked_goal >> k & 1) != (r.blocked_goal >> k & 1):
-            bad.append(f"sector {k}: rule 1 {c.blocked_goal >> k & 1} vs {r.blocked_goal >> k & 1}")
-        if not amb2 and (c.blocked_turn >> k & 1) != (r.blocked_turn >> k & 1):
-            bad.append(f"sector {k}: rule 2 {c.blocked_turn >> k & 1} vs {r.blocked_turn >> k & 1}")
-        if amb1 or amb2:
-            ambiguous |= 1 << k
-    options = search_options(c.blocked, r, tol)
-    if c.chosen not in options:
-        bad.append(f"chosen {c.chosen}, the search on the firmware's mask gives {sorted(options)}")
-    # Where every sector the search visits (up to the later of the two choices) is decided
-    # beyond doubt, the two masks agree there, and so must the choices.
-    last = max(SEARCH_ORDER.index(c.chosen) if c.chosen >= 0 else N_SECTORS - 1,
-               SEARCH_ORDER.index(r.chosen) if r.chosen >= 0 else N_SECTORS - 1)
-    visited_clear = not any(ambiguous >> k & 1 for k in SEARCH_ORDER[:last + 1])
-    if visited_clear and len(options) == 1 and c.chosen != r.chosen:
-        bad.append(f"chosen {c.chosen} vs reference {r.chosen}")
-    want = r.centre[c.chosen] if c.chosen >= 0 else r.goal_bearing
-    if not angle_close(c.heading * ua, want, tol.heading):
-        bad.append(f"heading {float(c.heading * ua):.9f} vs {float(want):.9f}")
-    return bad
+    return rv.compare(pl.prm, c, r, tol)
 
 
 def check(pl: Planner, sc: rv.Scene) -> tuple[CResult, rv.VfhRef, list[str]]:
     c = pl.run(sc)
     r = pl.reference(sc)
-    return c, r, contract_problems(pl, c) + compare(pl, c, r, Tol.of(pl))
+    return c, r, contract_problems(pl, c) + compare(pl, c, r, rv.Tol.of(pl.prm))
 
 
 # ---- hand-built scenes ------------------------------------------------------------------------------

@@ -187,7 +187,7 @@ int32_t iq_div(int32_t a, int32_t b, int q)
  * M = a^2 + b^2, saturated at INT32_MAX.  Those identities are checked for every input
  * class against exact integer arithmetic (tests/test_iqmath.py; docs/accuracy.md), not in
  * the contracts: a bit-precise proof of a 64-bit square-root identity takes SAT far beyond
- * the proofs' time limit (measured: > 600 s).  The contracts state the ranges callers use. */
+ * the proofs' time limit (measured: > 300 s).  The contracts state the ranges callers use. */
 int32_t iq_sqrt(int32_t a, int q)
     REQUIRES(IQ_Q_SQRT(q))
     ENSURES(RESULT >= 0)

@@ -77,14 +77,20 @@ int bhv_command(bhv_t *b, const radio_cmd_t *cmd, int32_t x_m, int32_t y_m, int3
 
 /* The target the planner should evaluate this tick (goto, square, odometry run). */
 int bhv_goal(const bhv_t *b, int32_t *gx_m, int32_t *gy_m, uint8_t *avoid)
-    REQUIRES(VALID(b) && VALID(gx_m) && VALID(gy_m) && VALID(avoid))
-    ASSIGNS(*gx_m, *gy_m, *avoid);
+    REQUIRES(VALID(b) && VALID(gx_m) && VALID(gy_m) && VALID(avoid) && BHV_OK(b))
+    ASSIGNS(*gx_m, *gy_m, *avoid)
+    ENSURES(RESULT == 0 || RESULT == 1)
+    ENSURES(IMPLIES(RESULT != 0, IN_RANGE(VFH_WALL_X, *gx_m) && IN_RANGE(VFH_WALL_Y, *gy_m)))
+    ENSURES(IMPLIES(RESULT == 0, *gx_m == 0 && *gy_m == 0 && *avoid == 0));
 
 /* One tick. */
 void bhv_step(bhv_t *b, const tdt_input_t *plan, bhv_output_t *out)
     REQUIRES(VALID(b) && VALID(plan) && VALID(out) && BHV_OK(b))
     REQUIRES(IN_RANGE(PLAN_DIST, plan->goal_dist_m) && IN_RANGE(PLAN_DIST, plan->free_dist_m))
     ASSIGNS(*b, *out)
-    ENSURES(BHV_OK(b));
+    ENSURES(BHV_OK(b))
+    ENSURES(out->wheel_mode <= 1 && IN_RANGE(WHEEL_SPEED, out->vl_mps) &&
+            IN_RANGE(WHEEL_SPEED, out->vr_mps))
+    ENSURES(IN_RANGE(ROBOT_SPEED, out->v_mps) && IN_RANGE(INNOV_ANGLE_RAD, out->dpsi_rad));
 
 #endif /* IQP_BEHAVIOUR_H */

@@ -143,6 +143,32 @@ void fw_sense_radio(fw_t *fw, const fw_inputs_t *in, fw_gv_fix_t *gv, fw_radio_l
     ASSIGNS(*fw, *gv, *log)
     ENSURES(FW_OK(fw) && FW_GV_OK(gv));
 
+/* The other stages take the tick's trace, which is NULL in the proven production path
+ * (fw_tick) and a valid record in the host's traced path (fw_tick_traced). */
+#define FW_TRACE_OK(tr) ((tr) == 0 || VALID(tr))
+
+/* Sensing, motion: odometry (3.2.1) and collision detection (9.2).  Returns 1 when this
+ * tick's motion is unknown (a collision, or an encoder re-sync): the EKF's collision branch. */
+int fw_sense_motion(fw_t *fw, const fw_inputs_t *in, odo_delta_t *d, fw_trace_t *tr)
+    REQUIRES(VALID(fw) && VALID(in) && VALID(d) && FW_TRACE_OK(tr) && FW_OK(fw))
+    ASSIGNS(*fw, *d, *tr)
+    ENSURES(FW_OK(fw) && ODO_STEP_OK(d))
+    ENSURES(RESULT == 0 || RESULT == 1);
+
+/* World model, corrections: compass, local vision and the global-vision fix of this tick
+ * (Table 10.1), each moved to now (10.6). */
+void fw_correct(fw_t *fw, const fw_inputs_t *in, const fw_gv_fix_t *gv, fw_trace_t *tr)
+    REQUIRES(VALID(fw) && VALID(in) && VALID(gv) && FW_TRACE_OK(tr) && FW_OK(fw) && FW_GV_OK(gv))
+    ASSIGNS(*fw, *tr)
+    ENSURES(FW_OK(fw));
+
+/* Planning: the target's distance and bearing and the direction to drive in (VFH+ when
+ * collision avoidance is on, else straight at the target), for the behaviour's step. */
+void fw_plan(const fw_t *fw, tdt_input_t *p, fw_trace_t *tr)
+    REQUIRES(VALID(fw) && VALID(p) && FW_TRACE_OK(tr) && FW_OK(fw))
+    ASSIGNS(*p, *tr)
+    ENSURES(IN_RANGE(PLAN_DIST, p->goal_dist_m) && IN_RANGE(PLAN_DIST, p->free_dist_m));
+
 /* One 1 ms tick: for any raw inputs, the state stays within FW_OK and nothing overflows
  * (proofs/iq_ranges/fw_tick; by induction over the ticks from fw_init, for every run). */
 void fw_tick(fw_t *fw, const fw_inputs_t *in, fw_outputs_t *out)

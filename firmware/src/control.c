@@ -105,7 +105,7 @@ void fw_sense_radio(fw_t *fw, const fw_inputs_t *in, fw_gv_fix_t *gv, fw_radio_l
 }
 
 /* Odometry and collision detection. */
-static int sense_motion(fw_t *fw, const fw_inputs_t *in, odo_delta_t *d, fw_trace_t *tr)
+int fw_sense_motion(fw_t *fw, const fw_inputs_t *in, odo_delta_t *d, fw_trace_t *tr)
 {
     int collision = 0;
     int rc = odo_update(&fw->enc, in->enc_l, in->enc_r, d);
@@ -130,7 +130,7 @@ static int sense_motion(fw_t *fw, const fw_inputs_t *in, odo_delta_t *d, fw_trac
 }
 
 /* The corrections of this tick (Table 10.1), each fix moved to now (10.6). */
-static void correct(fw_t *fw, const fw_inputs_t *in, const fw_gv_fix_t *gv, fw_trace_t *tr)
+void fw_correct(fw_t *fw, const fw_inputs_t *in, const fw_gv_fix_t *gv, fw_trace_t *tr)
 {
     angle_t zc;
     pose_t z, zn;
@@ -192,7 +192,7 @@ static void correct(fw_t *fw, const fw_inputs_t *in, const fw_gv_fix_t *gv, fw_t
 
 /* What the planner needs: distance and bearing of the target, and the direction to drive
  * in (VFH+ when collision avoidance is on, else straight at the target). */
-static void plan(fw_t *fw, tdt_input_t *p, fw_trace_t *tr)
+void fw_plan(const fw_t *fw, tdt_input_t *p, fw_trace_t *tr)
 {
     int32_t gx, gy;
     uint8_t avoid;
@@ -254,7 +254,7 @@ static void tick(fw_t *fw, const fw_inputs_t *in, fw_outputs_t *out, fw_trace_t 
             tr->radio_cmd[i] = radio_log.cmd[i];
         }
     }
-    int collision = sense_motion(fw, in, &d, tr);
+    int collision = fw_sense_motion(fw, in, &d, tr);
     /* world model */
     ekf_predict(&fw->ekf, &d, collision, &motion);
     lat_push(&fw->lat, &motion);
@@ -265,9 +265,9 @@ static void tick(fw_t *fw, const fw_inputs_t *in, fw_outputs_t *out, fw_trace_t 
         tr->noise_pulses_l = fw->ekf.noise_pulses_l;
         tr->noise_pulses_r = fw->ekf.noise_pulses_r;
     }
-    correct(fw, in, &gv, tr);
+    fw_correct(fw, in, &gv, tr);
     /* planning */
-    plan(fw, &p, tr);
+    fw_plan(fw, &p, tr);
     bhv_step(&fw->bhv, &p, &bo);
     /* drive: delta-angle or wheel-speed mode (7.2.8), ramped (2.14) */
     if (bo.wheel_mode) {

@@ -104,6 +104,18 @@ static uint64_t isqrt_rounded(uint64_t m)
 static int32_t q63_to_iq(uint64_t mag, int neg, int q)
     REQUIRES(1 <= q && q <= 30)
     ENSURES(-IQ_ONE(q) <= RESULT && RESULT <= IQ_ONE(q));
+/* sin / cos of a phase (2^64 units per turn), rounded to Q(q): the proofs of the sine and
+ * cosine callers use these by contract (iq_ranges/iq_sin_of_phase, iq_cos_of_phase). */
+static int32_t sin_of_phase(uint64_t phase, int q)
+    REQUIRES(1 <= q && q <= 30)
+    ENSURES(-IQ_ONE(q) <= RESULT && RESULT <= IQ_ONE(q));
+static int32_t cos_of_phase(uint64_t phase, int q)
+    REQUIRES(1 <= q && q <= 30)
+    ENSURES(-IQ_ONE(q) <= RESULT && RESULT <= IQ_ONE(q));
+/* atan(num / den) as a phase, for 0 < num < den < 2^32 (iq_ranges/iq_atan_phase_of_ratio). */
+static uint64_t atan_phase_of_ratio(uint64_t num, uint64_t den)
+    REQUIRES(0 < num && num < den && den < UINT64_C(4294967296))
+    ENSURES(RESULT <= PHASE_EIGHTH);
 
 /* |v| without overflow and without converting a negative value to unsigned:
  * -(v + 1) is in [0, INT32_MAX] for every negative v, so |INT32_MIN| = 2^31 is exact. */
@@ -325,9 +337,6 @@ static uint64_t cos_kernel(uint64_t theta)
  *   sin        sin(delta)   cos(delta)   -sin(delta)   -cos(delta)
  * where sin(delta) = -sin(|delta|) for delta < 0 and cos(delta) = cos(|delta|).  Exact
  * quarter turns give delta = 0, so sin and cos of them come out exactly 0 and +-1. */
-/*@ requires 1 <= q <= 30;
-    ensures -IQ_ONE(q) <= \result <= IQ_ONE(q);
-    assigns \nothing; */
 static int32_t sin_of_phase(uint64_t phase, int q)
 {
     uint64_t in_quadrant = phase % PHASE_QUARTER; /* distance past the quadrant start */
@@ -355,9 +364,6 @@ static int32_t sin_of_phase(uint64_t phase, int q)
 
 /* cos(phase) = sin(phase + 1/4 turn); the addition is exact modulo one turn (written so that
  * it does not wrap). */
-/*@ requires 1 <= q <= 30;
-    ensures -IQ_ONE(q) <= \result <= IQ_ONE(q);
-    assigns \nothing; */
 static int32_t cos_of_phase(uint64_t phase, int q)
 {
     uint64_t shifted = phase < 3 * PHASE_QUARTER ? phase + PHASE_QUARTER
@@ -428,9 +434,6 @@ int32_t iq_cos_pu(int32_t a, int q)
  * 1.65, so y's error is < 62 * 1.65 * sqrt(2) < 145 units against x >= 2^60 * 1.64, an angle
  * error < 2^-53.3 rad; the table's rounding adds < 31 units of 2^-64 turn.  In all
  * < 2^-53 rad = 2^-55.6 turn: < 2^-25.6 LSB at Q30 (turns) and < 2^-24 LSB at Q29 (rad). */
-/*@ requires 0 < num < den < 4294967296;
-    ensures \result <= PHASE_EIGHTH;
-    assigns \nothing; */
 static uint64_t atan_phase_of_ratio(uint64_t num, uint64_t den)
 {
     uint64_t x = den, y = num;

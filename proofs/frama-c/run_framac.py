@@ -52,7 +52,7 @@ ANALYSIS_TIMEOUT = int(os.environ.get("IQP_FRAMAC_TIMEOUT", "600"))  # per analy
 # Header inline helpers WP sees through (they carry no contract: CBMC inlines them too), and
 # the static helpers of angle.c (small, no contract of their own).
 INLINE_IQ = ["iq_narrow", "iq_sat64", "iq_floor_shift64", "iq_scale_up64", "iq_frac", "iq_abs",
-             "abs_u32", "round_shift"]
+             "abs_u32", "round_shift", "sin_le_arg"]
 INLINE_ANGLE = ["mod_turn", "wrap_signed", "iq_narrow", "fx_round_shift64", "iq_floor_shift64",
                 "iq_rmpy"]
 

@@ -20,6 +20,7 @@ import os
 import re
 import subprocess
 import sys
+import threading
 import time
 from pathlib import Path
 from typing import Any
@@ -27,6 +28,9 @@ from typing import Any
 TOP = Path(__file__).resolve().parents[2]
 sys.path.insert(0, str(TOP / "tools"))
 from iqp import config  # noqa: E402
+
+sys.path.insert(0, str(Path(__file__).resolve().parent))
+import report  # noqa: E402  (proofs/tools/report.py)
 
 REPORTS = TOP / "reports" / "prove"
 MODELS = ("lp64", "lp32")
@@ -45,12 +49,20 @@ def make_vars(mk: Path) -> dict[str, str]:
     return out
 
 
+_CFG_LOCK = threading.Lock()
+_CFG_DONE: dict[str, tuple[config.QConfig, Path]] = {}
+
+
 def cfg_for(pairs: list[str]) -> tuple[config.QConfig, Path]:
+    """The configuration's generated headers (made once per run and configuration)."""
     cfg = config.parse_q_overrides(pairs)
-    d = TOP / "build" / "cfg" / cfg.name
-    subprocess.run([sys.executable, str(TOP / "tools" / "gen_config.py"), str(d), *cfg.defines()],
-                   check=True, env=env())
-    return cfg, d
+    with _CFG_LOCK:
+        if cfg.name not in _CFG_DONE:
+            d = TOP / "build" / "cfg" / cfg.name
+            subprocess.run([sys.executable, str(TOP / "tools" / "gen_config.py"), str(d),
+                            *cfg.defines()], check=True, env=env())
+            _CFG_DONE[cfg.name] = (cfg, d)
+        return _CFG_DONE[cfg.name]
 
 
 def env() -> dict[str, str]:
@@ -85,6 +97,8 @@ def run_proof(pdir: Path, model: str, base_pairs: list[str]) -> dict[str, Any]:
     res["config"] = cfg.name
     res["cached"] = wall < 0.5 * max(res.get("seconds", 0), 0.01)
     res["dir"] = str(out)
+    if not res["cached"] and os.environ.get("IQP_VIEWER", "1") == "1":
+        res["viewer"] = report.viewer(res, REPORTS)  # in this worker, beside the other proofs
     return res
 
 
@@ -128,6 +142,9 @@ def main(argv: list[str]) -> int:
     ap.add_argument("--only", default="")
     ap.add_argument("--no-framac", action="store_true")
     ap.add_argument("--timeout", type=int, help="override every proof's time limit (measuring)")
+    ap.add_argument("--summary", type=Path, default=REPORTS / "summary.json",
+                    help="where to write summary.json (and its reports beside it); "
+                         "the what-if sweep of make report uses its own")
     ap.add_argument("pairs", nargs="*")
     ns = ap.parse_args(argv)
     pairs = [p for p in ns.pairs if p and "=" in p and p.split("=")[1] != ""]
@@ -163,12 +180,12 @@ def main(argv: list[str]) -> int:
     results.sort(key=lambda r: (r["proof"], r["model"], r["tool"]))
     ok_status = {"proved", "expected-failure"}
     bad = [r for r in results if r["status"] not in ok_status]
-    REPORTS.mkdir(parents=True, exist_ok=True)
+    ns.summary.parent.mkdir(parents=True, exist_ok=True)
     summary = {"configuration": config.parse_q_overrides(pairs).name, "wall_seconds": round(wall, 1),
                "proofs": results, "check_proofs": {"ok": checks.returncode == 0, "output": checks.stdout},
                "ok": not bad and checks.returncode == 0}
-    (REPORTS / "summary.json").write_text(json.dumps(summary, indent=1) + "\n")
-    subprocess.run([sys.executable, str(TOP / "proofs" / "tools" / "report.py"), str(REPORTS / "summary.json")],
+    ns.summary.write_text(json.dumps(summary, indent=1) + "\n")
+    subprocess.run([sys.executable, str(TOP / "proofs" / "tools" / "report.py"), str(ns.summary)],
                    env=env())
     print()
     print(f"{'proof':<40} {'model':<5} {'tool':<7} {'result':<17} {'props':>6} {'cover':>6} {'seconds':>8}")
@@ -191,7 +208,7 @@ def main(argv: list[str]) -> int:
         for k, v in list(ce.get("values", {}).items())[-6:]:
             print(f"    {k} = {v}")
     print(f"\nprove: {len(results) - len(bad)} of {len(results)} as expected, wall {wall:.0f} s; "
-          f"reports in {REPORTS.relative_to(TOP)}/")
+          f"reports in {ns.summary.parent}/")
     return 0 if summary["ok"] else 1
 
 

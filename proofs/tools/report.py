@@ -70,20 +70,24 @@ def markdown(summary: dict[str, Any]) -> str:
     return "\n".join(lines) + "\n"
 
 
-def viewer(r: dict[str, Any], out: Path) -> None:
+def viewer(r: dict[str, Any], out: Path) -> str:
     """cbmc-viewer's HTML for one CBMC proof (best effort: the report is extra, the verdict
-    is result.json)."""
+    is result.json); returns its directory, or "" when it was not made."""
     d = Path(r.get("dir", ""))
     exe = shutil.which("cbmc-viewer") or str(TOP / ".venv" / "bin" / "cbmc-viewer")
     if not (d / "cbmc.json").exists() or not Path(exe).exists():
-        return
+        return ""
     dest = out / "viewer" / r["proof"].replace("/", "_") / r["model"]
     args = [exe, "--result", str(d / "cbmc.json"), "--srcdir", str(TOP), "--reportdir", str(dest),
             "--goto", str(d / "instrumented.goto")]
     if (d / "coverage.json").exists():
         args += ["--coverage", str(d / "coverage.json")]
-    subprocess.run(args, capture_output=True, text=True, timeout=300,
-                   env=dict(os.environ, PATH=f"{TOP / '.tools' / 'bin'}:{os.environ['PATH']}"))
+    try:
+        subprocess.run(args, capture_output=True, text=True, timeout=300,
+                       env=dict(os.environ, PATH=f"{TOP / '.tools' / 'bin'}:{os.environ['PATH']}"))
+    except subprocess.TimeoutExpired:
+        return ""
+    return str(dest)
 
 
 def main(argv: list[str]) -> int:
@@ -95,8 +99,8 @@ def main(argv: list[str]) -> int:
     (out / "summary.sarif").write_text(json.dumps(sarif(res), indent=1) + "\n")
     (out / "summary.md").write_text(markdown(summary))
     if os.environ.get("IQP_VIEWER", "1") == "1":
-        for r in res:
-            if r["tool"] == "cbmc" and not r.get("cached"):
+        for r in res:  # prove.py renders each proof's report as it finishes; these are left
+            if r["tool"] == "cbmc" and not r.get("cached") and not r.get("viewer"):
                 viewer(r, out)
     return 0
 

@@ -4,5 +4,4 @@ FUNCTION = fw_radio_byte
 USES = radio_receive bhv_command angle_to_rad sensor_pose sensor_mm_to_m
 SOURCES = control.c
 UNWIND = 10
-CBMC_FLAGS = --object-bits 12
 include ../../Makefile.common

@@ -5,5 +5,4 @@ USES = fw_radio_byte
 SOURCES = control.c
 UNWIND = 10
 LOOP_CONTRACTS = 1
-CBMC_FLAGS = --object-bits 12
 include ../../Makefile.common

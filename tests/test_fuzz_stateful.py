@@ -1,0 +1,54 @@
+"""The state machine over the firmware's command interface (fuzz/stateful.py): its CI profile
+(derandomised, bounded) passes and covers every command and every rejection reason, and it
+fails on seeded bugs in the radio decoder (an orientation check dropped), the behaviour (the
+right wheel takes the left wheel's speed) and the world model (a rejected packet still acts).
+
+Timing (2 cores, nice): about 15-25 s (the profile, three mutant builds and their searches)."""
+from __future__ import annotations
+
+import pytest
+
+from fuzz import stateful
+from reference import radio as rr
+
+RADIO_BUG = ("radio.c", """        c.theta_decideg = field(packet, 40u, 15u);
+        c.avoid = (uint8_t)field(packet, 55u, 1u);
+        if (!IN_RANGE(RADIO_X_MM, c.x_mm) || !IN_RANGE(RADIO_Y_MM, c.y_mm)) {
+            return RADIO_REASON_OFF_FIELD;
+        }
+        if (!IN_RANGE(RADIO_THETA_DECIDEG, c.theta_decideg)) {
+            return RADIO_REASON_ANGLE_RANGE;
+        }""", """        c.theta_decideg = field(packet, 40u, 15u);
+        c.avoid = (uint8_t)field(packet, 55u, 1u);
+        if (!IN_RANGE(RADIO_X_MM, c.x_mm) || !IN_RANGE(RADIO_Y_MM, c.y_mm)) {
+            return RADIO_REASON_OFF_FIELD;
+        }
+        if (c.theta_decideg > 32767) {
+            return RADIO_REASON_ANGLE_RANGE;
+        }""")
+BEHAVIOUR_BUG = ("behaviour.c", "b->wheel_r_mps = speed_from_mm_s(cmd->right_mm_s);",
+                 "b->wheel_r_mps = speed_from_mm_s(cmd->left_mm_s);")
+REJECTED_ACTS_BUG = ("control.c", """    if (r == RADIO_OK) {
+        *which = cmd.cmd;""", """    if (r == RADIO_OK || r == RADIO_REASON_RESERVED_BITS) {
+        *which = r == RADIO_OK ? cmd.cmd : 255;""")
+
+
+def test_ci_profile(fw):
+    """80 derandomised sequences of up to 30 steps; every command accepted and every
+    rejection reason met at least once (the profile is not vacuous)."""
+    tot = stateful.run(fw, examples=80, steps=30)
+    missing = [c for c in range(10) if tot.get(f"cmd{c}", 0) == 0]
+    assert not missing, (missing, tot)
+    reasons = [r for r in rr.REASONS if tot.get(r, 0) == 0]
+    assert not reasons, (reasons, tot)
+    assert tot["overrun"] > 0
+
+
+@pytest.mark.parametrize("bug", [RADIO_BUG, BEHAVIOUR_BUG, REJECTED_ACTS_BUG],
+                         ids=["radio-angle-check", "behaviour-right-wheel", "rejected-packet-acts"])
+def test_seeded_bug_is_caught(bug, fw, tmp_path_factory):
+    from fuzz.mutant import build_mutant
+
+    mutant = build_mutant(fw, *bug, tmp_path_factory.mktemp("sm-mutant"), tag="sm-" + bug[0].split(".")[0])
+    with pytest.raises(AssertionError):
+        stateful.run(mutant, examples=80, steps=30, shrink=False)
