@@ -25,7 +25,7 @@ from typing import Any
 
 import numpy as np
 
-from fuzz.diff import Result, check, cross_check
+from fuzz.diff import Result, check, cross_check, vfh_cross_check
 from fuzz.sim import Record, Sensor, Sim, SimConfig, default_sensors
 from iqp.binding import Firmware, load
 from reference.backend import MP
@@ -142,11 +142,13 @@ class Outcome:
 
 
 def run(sc: Scenario, fw: Firmware, p: Params, radio_sample: int = 16) -> Outcome:
-    t0 = time.perf_counter()
+    """Simulate, run and check one scenario; Outcome.seconds is the CPU time of this process
+    (the per-core cost, independent of what else the machine runs)."""
+    t0 = time.process_time()
     sim = build(sc, fw, p)
     rec = sim.run(sc.ticks)
     res = check(rec, fw, p, radio_sample=radio_sample)
-    return Outcome(sc, res, rec, time.perf_counter() - t0)
+    return Outcome(sc, res, rec, time.process_time() - t0)
 
 
 # ---- observed ranges (part 5) ------------------------------------------------------------------
@@ -179,6 +181,52 @@ for _s in ("p_pred", "p_compass", "p_lv", "p"):
         OBSERVED[f"{_s}.{_k}"] = ("cov_diag", "ekf_predict" if _s == "p_pred" else "ekf_correct", "COV")
     for _k in ("xy", "xt", "yt"):
         OBSERVED[f"{_s}.{_k}"] = ("cov_off", "ekf_predict" if _s == "p_pred" else "ekf_correct", "COV")
+
+
+# Intermediates inside a function (not in the trace): fuzz/diff.py records the reference's value
+# of each from the firmware's own stage inputs (Checker.observe).  key pattern -> (quantity,
+# function, Q class, source).  "exact": integer sums of traced values, what the firmware
+# computes; "reference": the exact function of the firmware's inputs of that step, which the
+# firmware's own value matches within the step's budget (docs/fuzz.md: a few LSB).
+DERIVED = {
+    "jacobian.a13": ("jacobian", "ekf_predict", "TRIG", "reference"),
+    "jacobian.a23": ("jacobian", "ekf_predict", "TRIG", "reference"),
+}
+for _s, _f in (("compass", "ekf_correct_compass"), ("lv", "ekf_correct_pose"), ("gv", "ekf_correct_pose")):
+    for _a in "xyt":
+        if _s == "compass" and _a != "t":
+            continue
+        DERIVED[f"{_s}.nu_{_a}"] = ("innov_angle" if _a == "t" else "innov_pos", _f, "ANGLE" if _a == "t" else "POS", "reference")
+        DERIVED[f"{_s}.S_{_a}"] = ("innov_cov", _f, "COV", "reference")
+        DERIVED[f"{_s}.K_{_a}"] = ("gain", _f, "GAIN", "reference")
+    if _s != "compass":
+        for _a in "xyt":
+            DERIVED[f"{_s}.lat_motion_{_a}"] = ("lat_turn" if _a == "t" else "lat_motion", "lat_compensate",
+                                                "ANGLE" if _a == "t" else "POS", "exact")
+            DERIVED[f"{_s}.lat_spread_{_a}"] = ("lat_spread_turn" if _a == "t" else "lat_spread", "lat_compensate",
+                                                "ANGLE" if _a == "t" else "POS", "exact")
+
+
+def derived_ranges_json(acc: dict[str, tuple[float, float]], fw: Firmware) -> list[dict[str, Any]]:
+    """Entries like ranges_json's for the DERIVED intermediates (min_int, max_int rounded
+    outwards), with "source"."""
+    import math as _m
+
+    entries = fw.cfg.get("entries", {})
+    ints = fw.cfg.get("ints", {})
+    out = []
+    for key, (lo, hi) in sorted(acc.items()):
+        if key not in DERIVED:
+            continue
+        name, func, q, src = DERIVED[key]
+        scale = 2.0 ** fw.bits(q)
+        e = {"name": name, "field": key, "function": func, "unit": entries.get(name, {}).get("unit", ""),
+             "q": f"Q{fw.bits(q)}", "min": lo, "max": hi, "min_int": _m.floor(lo * scale), "max_int": _m.ceil(hi * scale),
+             "source": "exact from the trace" if src == "exact" else "reference from the firmware's stage inputs"}
+        if f"{name.upper()}_MIN" in ints:
+            e["contract_min_int"], e["contract_max_int"] = ints[f"{name.upper()}_MIN"], ints[f"{name.upper()}_MAX"]
+        out.append(e)
+    return out
 
 
 def _field(tr: np.ndarray, path: str) -> np.ndarray:
@@ -322,7 +370,11 @@ class Stats:
     kinds: dict[str, int] = dataclasses.field(default_factory=dict)
     failures: list[dict[str, Any]] = dataclasses.field(default_factory=list)
     ranges: dict[str, tuple[int, int]] = dataclasses.field(default_factory=dict)
+    derived: dict[str, tuple[float, float]] = dataclasses.field(default_factory=dict)
     cross_max: dict[str, float] = dataclasses.field(default_factory=dict)
+    vfh_cross: dict[str, float] = dataclasses.field(default_factory=dict)
+    stateful: dict[str, int] = dataclasses.field(default_factory=dict)
+    near: dict[str, int] = dataclasses.field(default_factory=dict)  # summed near_boundary counts
 
     def add(self, o: Outcome, fw: Firmware) -> None:
         self.examples += 1
@@ -334,6 +386,9 @@ class Stats:
         for k, v in o.result.max_err_phys.items():
             self.max_phys[k] = max(self.max_phys.get(k, 0.0), v)
         merge_ranges(self.ranges, observed(o.rec, fw))
+        merge_ranges(self.derived, o.result.observed)
+        for k, v in o.result.near_boundary.items():
+            self.near[k] = self.near.get(k, 0) + v
 
     def merge(self, other: "Stats") -> None:
         self.examples += other.examples
@@ -346,6 +401,20 @@ class Stats:
             self.kinds[k] = self.kinds.get(k, 0) + v
         self.failures += other.failures
         merge_ranges(self.ranges, other.ranges)
+        merge_ranges(self.derived, other.derived)
+        _merge_vfh_cross(self.vfh_cross, other.vfh_cross)
+        for d, od in ((self.stateful, other.stateful), (self.near, other.near)):
+            for k, v in od.items():
+                d[k] = d.get(k, 0) + v
+
+
+def _merge_vfh_cross(acc: dict[str, float], new: dict[str, float]) -> None:
+    """Counts add up (calls, mismatches, differing masks), margin differences take the max."""
+    for k, v in new.items():
+        if k in ("calls", "verdict_mismatch") or k.endswith("_differ"):
+            acc[k] = acc.get(k, 0.0) + v
+        else:
+            acc[k] = max(acc.get(k, 0.0), v)
 
 
 def _worker(args: tuple[int, float, int, int, str | None]) -> Stats:
@@ -399,12 +468,31 @@ def _worker(args: tuple[int, float, int, int, str | None]) -> Stats:
             idx = np.sort(rng.choice(n, size=min(24, n), replace=False))
             for k, v in cross_check(o.rec, fw, p, idx).items():
                 stats.cross_max[k] = max(stats.cross_max.get(k, 0.0), v)
+        avoid = np.nonzero(o.rec.traces.reshape(-1)["avoid"])[0]
+        if avoid.size and stats.examples % 5 == 1:  # the VFH+ batch against reference.vfh
+            sel = np.sort(rng.choice(avoid, size=min(12, avoid.size), replace=False))
+            _merge_vfh_cross(stats.vfh_cross, vfh_cross_check(o.rec, fw, p, sel))
+        if stats.examples % 4 == 0:  # the command-interface state machine (fuzz/stateful.py)
+            from fuzz import stateful
+            try:
+                tot = stateful.run(fw, examples=10, steps=40, derandomize=False)
+            except Exception as e:  # a failing sequence: hypothesis prints it, shrunk
+                stats.failures.append({"dir": None, "violation": f"state machine: {str(e)[:2000]}",
+                                       "scenario": "fuzz/stateful.py"})
+                print(f"[job {job}] STATE MACHINE FAILURE {str(e)[:500]}", flush=True)
+                tot = {}
+            for k, v in tot.items():
+                stats.stateful[k] = stats.stateful.get(k, 0) + v
         if not o.result.ok:
             d = save_failure(o, fw)
             for v in o.result.violations[:5]:
                 if v.world == o.result.violations[0].world:
-                    cross = cross_check(o.rec, fw, p, np.array([v.tick * o.result.worlds + v.world]))
+                    lane = np.array([v.tick * o.result.worlds + v.world])
+                    cross = cross_check(o.rec, fw, p, lane)
                     stats.cross_max.update({f"failure:{k}": x for k, x in cross.items() if x > 1e-6})
+                    if v.quantity.startswith("vfh."):  # confirm a VFH+ verdict with the exact reference
+                        vc = vfh_cross_check(o.rec, fw, p, lane)
+                        stats.vfh_cross.update({f"failure:{k}": x for k, x in vc.items()})
             stats.failures.append({"dir": str(d.relative_to(TOP)), "violation": str(o.result.violations[0]),
                                    "scenario": sc.to_json()})
             print(f"[job {job}] FAILURE {o.result.violations[0]} -> {d}", flush=True)
@@ -425,9 +513,9 @@ def mpmath_baseline(fw: Firmware, p: Params, ticks: int = 40) -> float:
     """Ticks per second of the same checks in mpmath at 50 digits, tick by tick, one world."""
     sc = Scenario("square", 1, worlds=1, ticks=ticks)
     rec = build(sc, fw, p).run(ticks)
-    t0 = time.perf_counter()
+    t0 = time.process_time()
     check(rec, fw, p, b=MP(50), chunk=1)
-    return ticks / (time.perf_counter() - t0)
+    return ticks / (time.process_time() - t0)
 
 
 def main(argv: list[str]) -> int:
@@ -454,17 +542,21 @@ def main(argv: list[str]) -> int:
         "config": fw.cfg.get("name"), "seed": ns.seed, "jobs": ns.jobs, "seconds": wall,
         "examples": st.examples, "ticks": st.ticks,
         "ticks_per_second": rate,
-        "ticks_per_second_note": "firmware ticks (one world, one tick) simulated, run and checked against the float64 reference, per second of one worker's time (per core)",
+        "ticks_per_second_note": "firmware ticks (one world, one tick) simulated, run and checked against the float64 reference (VFH+ included), per CPU second of one worker (per core)",
         "mpmath_ticks_per_second": mp_rate, "speedup_vs_mpmath": rate / mp_rate,
         "regimes": st.kinds,
         "max_error": {k: {"lsb": st.max_err[k], "physical": st.max_phys.get(k, 0.0)} for k in sorted(st.max_err)},
         "float64_vs_mpmath_max_lsb": st.cross_max,
+        "vfh_float64_vs_mpmath": st.vfh_cross,
+        "vfh_note": "VFH+ calls judged per tick (near_boundary counts in the per-example results); vfh_float64_vs_mpmath: the batch reference against reference.vfh on sampled calls: calls, verdict_mismatch (must be 0), largest margin differences (m or rad)",
+        "state_machine": st.stateful,
+        "near_boundary": st.near,
         "failures": st.failures,
     }
     (REPORT_DIR / "summary.json").write_text(json.dumps(summary, indent=1))
     (REPORT_DIR / "observed_ranges.json").write_text(json.dumps(
         {"config": fw.cfg.get("name"), "source": "make fuzz", "examples": st.examples, "ticks": st.ticks,
-         "quantities": ranges_json(st.ranges, fw)}, indent=1))
+         "quantities": ranges_json(st.ranges, fw) + derived_ranges_json(st.derived, fw)}, indent=1))
     print(f"fuzz: {st.examples} examples, {st.ticks} ticks in {wall:.0f} s, {rate:,.0f} ticks/s per core "
           f"(mpmath per tick: {mp_rate:.1f} ticks/s, ratio {rate / mp_rate:,.0f}), failures: {len(st.failures)}")
     print(f"  -> {REPORT_DIR / 'summary.json'}, {REPORT_DIR / 'observed_ranges.json'}")

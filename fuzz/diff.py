@@ -80,6 +80,9 @@ class Result:
     violations: list[Violation]
     near_boundary: dict[str, int]        # discrete decisions within eps (followed)
     comparisons: int
+    # intermediates inside the firmware's functions (not traced), as the reference computes
+    # them from the firmware's own stage inputs: name -> (min, max), physical units
+    observed: dict[str, tuple[float, float]] = dataclasses.field(default_factory=dict)
 
     @property
     def ok(self) -> bool:
@@ -109,6 +112,7 @@ class Checker:
         # keep=True: every error array is kept, in call order (the float64 / mpmath cross-check)
         self.keep: dict[str, list[np.ndarray]] | None = None
         self.d_turn = abs(2 * fw.k("angle_half") - 2 * math.pi * 2 ** self.q["ANGLE"])
+        self.obs: dict[str, tuple[float, float]] = {}
 
     # --- bookkeeping -------------------------------------------------------------------------
     def _cmp(self, name: str, got: np.ndarray, want: np.ndarray, bound: Any, cls: str,
@@ -141,7 +145,18 @@ class Checker:
 
     def result(self, ticks: int, worlds: int) -> Result:
         return Result(ticks, worlds, dict(self.max_err), dict(self.max_phys), dict(self.units),
-                      list(self.violations), dict(self.near), self.n)
+                      list(self.violations), dict(self.near), self.n, dict(self.obs))
+
+    def observe(self, name: str, values: Any, mask: np.ndarray | None = None) -> None:
+        """Min and max of an intermediate (physical units) over the lanes in mask."""
+        v = np.asarray(self.b.to_float(values), dtype=float)
+        if mask is not None:
+            v = v[np.broadcast_to(np.asarray(mask, dtype=bool).reshape(mask.shape + (1,) * (v.ndim - np.ndim(mask))), v.shape)]
+        if not v.size:
+            return
+        lo, hi = float(np.min(v)), float(np.max(v))
+        old = self.obs.get(name)
+        self.obs[name] = (lo, hi) if old is None else (min(old[0], lo), max(old[1], hi))
 
     # --- helpers -------------------------------------------------------------------------
     def real(self, v: np.ndarray, cls: str) -> np.ndarray:
@@ -219,6 +234,10 @@ class Checker:
             st2, info = re.correct_scalar(st, axis, z, R[axis], active, self.p, b, follow=near,
                                           follow_gated=fg)
             self._exact(f"{name}.gate", info.gated & active & ~near, fg & active & ~near, tick)
+            axn = "xyt"[axis]
+            self.observe(f"{name}.nu_{axn}", info.nu, active)
+            self.observe(f"{name}.S_{axn}", info.S, active)
+            self.observe(f"{name}.K_{axn}", info.K, active & ~info.gated)
             raw = b.to_float(z - comp) if axis == 2 else np.zeros(len(active))
             wrapped = (axis == 2) & ((raw < -math.pi) | (raw >= math.pi))
             use = active & ~info.gated
@@ -492,6 +511,8 @@ def stages(C: Checker, rec: Any, prep: Prepared, idx: Any, fw: Any, p: Params) -
     C._exact("predict.pulses", np.stack([row["noise_pulses_l"], row["noise_pulses_r"]], 1),
              np.stack([st_pred.pulses_l, st_pred.pulses_r], 1), 0)
     e, E = predict_budget(fw, C.lsb, bk.to_float(info.a13), bk.to_float(info.a23))
+    C.observe("jacobian.a13", info.a13)
+    C.observe("jacobian.a23", info.a23)
     C.cmp_state("predict", st_pred, row["x_pred"], row["p_pred"], e, E, 0, np.ones(n, dtype=bool), st.th)
     C._cmp("predict.motion_x", row["motion"]["x_m"], info.motion_x, 0.5 + 2 ** -14, "POS", 0)
     C._cmp("predict.motion_y", row["motion"]["y_m"], info.motion_y, 0.5 + 2 ** -14, "POS", 0)
@@ -662,6 +683,11 @@ def _pose_stage(C: Checker, name: str, row: Any, xmm: Any, ymm: Any, th: Any, ha
     z = (b.arr(np.asarray(xmm, dtype=np.int64)) / 1000, b.arr(np.asarray(ymm, dtype=np.int64)) / 1000,
          b.arr(np.asarray(th, dtype=np.int64)) * b.pi / 1800)
     z_now, r_extra = rl.compensate(motions, lat, jit, z, b)
+    moved = motions.between(lat, 0)
+    spread = motions.between(lat + jit, lat - jit)
+    for k, ax in enumerate("xyt"):
+        C.observe(f"{name}.lat_motion_{ax}", moved[k], have)
+        C.observe(f"{name}.lat_spread_{ax}", spread[k], have)
     # the fix (mm -> m rounded once: 0.5 LSB) moved by the firmware's own motions (exact)
     C._cmp(f"fix.{name}.x", z_fw["x_m"], z_now[0], 0.5 + 1e-6, "POS", t, have)
     C._cmp(f"fix.{name}.y", z_fw["y_m"], z_now[1], 0.5 + 1e-6, "POS", t, have)

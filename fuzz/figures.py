@@ -46,8 +46,10 @@ CASES = {  # Fig. 10.1 - 10.4
 
 def square_run(fw: Firmware, p: Params, compass: bool, gv: bool, worlds: int, seed: int = 3) -> Record:
     s = default_sensors(p)
+    # no accelerometer: its collision branch re-inflates P to P_MAX (10.5), and a square drive
+    # on a free field has no collision to show (as in the thesis's figures)
     cfg = SimConfig(slip_sigma=0.005, gv=s["gv"] if gv else Sensor(False, 33),
-                    compass=s["compass"] if compass else Sensor(False, 50), lv=Sensor(False, 40))
+                    compass=s["compass"] if compass else Sensor(False, 50), lv=Sensor(False, 40), accel=False)
     rng = np.random.default_rng(seed)
     start = np.tile([0.6, 0.4, 0.0], (worlds, 1))
     start[:, :2] += rng.uniform(-0.02, 0.02, (worlds, 2))
@@ -152,24 +154,24 @@ def plot_square(name: str, title: str, rec: Record, ref: np.ndarray, fw: Firmwar
     plt.close(fig)
     rel = np.abs(sig[:, 0] - ref[:, 0]) / np.maximum(ref[:, 0], 1e-12)
     return {"final_sigma_x_m": float(sig[-1, 0, 0]), "final_sigma_theta_deg": float(sig[-1, 0, 2] * 180 / math.pi),
-            "max_rel_diff_fw_ref": float(rel.max()),
+            "median_rel_diff_fw_ref": float(np.median(rel)), "max_rel_diff_fw_ref": float(rel.max()),
             "rms_error_final_m": float(math.hypot(rms[-1, 0], rms[-1, 1]))}
 
 
 # ---- Fig. 11.3 / 11.4: goal approaches around obstacles ------------------------------------------
 
 APPROACHES = {
-    "fuzz_vfh_one_obstacle.png": ("one obstacle on the line (Fig. 11.3)", [(1.1, 0.9)],
-                                  [(0.3, 0.9 + dy, 0.0) for dy in (-0.12, -0.04, 0.0, 0.04, 0.12)], (1.9, 0.9)),
-    "fuzz_vfh_obstacles.png": ("several obstacles (Fig. 11.4)", [(0.9, 0.8), (1.0, 1.05), (1.35, 0.6), (1.45, 0.95), (1.6, 1.25)],
-                               [(0.3, 0.5 + 0.2 * k, 0.0) for k in range(5)], (1.95, 0.9)),
+    "fuzz_vfh_one_obstacle.png": ("one obstacle on the line (Fig. 11.3)", [(1.05, 0.9)],
+                                  [(0.45, 0.9 + dy, 0.0) for dy in (-0.1, -0.03, 0.0, 0.03, 0.1)], (1.65, 0.9)),
+    "fuzz_vfh_obstacles.png": ("three obstacles (Fig. 11.4)", [(0.9, 0.9), (1.3, 0.65), (1.3, 1.15)],
+                               [(0.4, 0.6 + 0.15 * k, 0.0) for k in range(5)], (1.75, 0.9)),
 }
 
 
 def approach_run(fw: Firmware, p: Params, obstacles: list[tuple[float, float]], starts: list[tuple[float, float, float]],
                  goal: tuple[float, float], ticks: int = 9000) -> Record:
     s = default_sensors(p)
-    cfg = SimConfig(slip_sigma=0.002, gv=s["gv"], compass=s["compass"], lv=Sensor(False, 40))
+    cfg = SimConfig(slip_sigma=0.002, gv=s["gv"], compass=s["compass"], lv=Sensor(False, 40), accel=False)
     B = len(starts)
     obst = np.tile(np.asarray(obstacles, dtype=float)[None], (B, 1, 1))
     sim = Sim(fw, p, cfg, np.asarray(starts, dtype=float), obstacles=obst, seed=5)
@@ -253,11 +255,12 @@ def main(argv: list[str]) -> int:
             return 1
         m = plot_approach(title, rec, obstacles, goal, fw, p, out / fname)
         print(f"  -> {out / fname}: {m}, {res.near_boundary.get('vfh.calls', 0)} VFH+ calls checked", flush=True)
-    print("\n| run | final sigma_x [m] | final sigma_theta [deg] | RMS error at the end [m] | max rel. diff firmware/reference sigma |")
+    print("\n| run | final sigma_x [m] | final sigma_theta [deg] | RMS error at the end [m] "
+          "| firmware vs reference sigma, median / max relative difference |")
     print("|---|---|---|---|---|")
     for name, m in rows:
         print(f"| {name} | {m['final_sigma_x_m']:.4f} | {m['final_sigma_theta_deg']:.3f} | "
-              f"{m['rms_error_final_m']:.4f} | {m['max_rel_diff_fw_ref']:.2e} |")
+              f"{m['rms_error_final_m']:.4f} | {m['median_rel_diff_fw_ref']:.1e} / {m['max_rel_diff_fw_ref']:.1e} |")
     return 0
 
 

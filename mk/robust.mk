@@ -68,13 +68,13 @@ soak: $(SETUP_STAMP) $(san_DIR)/bind/.built ## closed-loop soak in the trapping 
 # fuzzers; reports/mutants.json and the robustness summary reports/robustness.md.
 #   make mutants                     the whole catalogue (cached by mutation and tree)
 #   make mutants MUTANTS='^vfh_'     a subset (regular expression on the ids)
-#   make mutants JOBS=2 MUTANTS_FRESH=1 MUTANTS_FUZZ_TIME=60
+#   make mutants JOBS=2 MUTANTS_FRESH=1 MUTANTS_RERUN=1 MUTANTS_FUZZ_TIME=60
 MUTANTS ?=
 MUTANTS_FUZZ_TIME ?= 60
 MUTANTS_JOBS := $(if $(filter command line environment,$(origin JOBS)),$(JOBS),1)
 mutants: $(SETUP_STAMP) $(CFG_HDR) ## mutation testing vs tests, proofs, fuzz (MUTANTS=re, JOBS=1, MUTANTS_FRESH=1)
-	@nice -n 15 $(PY) -m mutants.run --jobs $(MUTANTS_JOBS) --fuzz-time $(MUTANTS_FUZZ_TIME) \
-	  $(if $(MUTANTS),--only '$(MUTANTS)') $(if $(filter 1,$(MUTANTS_FRESH)),--fresh)
-	@$(PY) -m mutants.robustness
+	@rc=0; nice -n 15 $(PY) -m mutants.run --jobs $(MUTANTS_JOBS) --fuzz-time $(MUTANTS_FUZZ_TIME) \
+	  $(if $(MUTANTS),--only '$(MUTANTS)') $(if $(filter 1,$(MUTANTS_FRESH)),--fresh) $(if $(filter 1,$(MUTANTS_RERUN)),--rerun-survivors) || rc=$$?; \
+	  $(PY) -m mutants.robustness > /dev/null && echo "  -> reports/robustness.md"; exit $$rc
 
 .PHONY: mutants

@@ -43,16 +43,21 @@ TOP = Path(__file__).resolve().parents[1]
 CATALOGUE = TOP / "mutants" / "catalogue.toml"
 CACHE = TOP / "build" / "mutants"
 REPORT = TOP / "reports" / "mutants.json"
-RUNNER_VERSION = 1
+RUNNER_VERSION = 2
 TARGET = 0.95
 
 # Left out of each copy: outputs, tools, the VCS, caches.
 SKIP_NAMES = {"build", ".venv", ".tools", ".git", "reports", ".hypothesis", "__pycache__", ".frama-c",
               ".pytest_cache"}
-# The tree a result depends on: a change here invalidates the cache.
-# (The runner's own logic is versioned by RUNNER_VERSION; each mutation is part of its key.)
-HASHED = ("firmware", "proofs", "tests", "reference", "fuzz", "robust", "tools", "Makefile", "mk",
-          "conftest.py", "pytest.ini")
+# A mutant's cached result is keyed by its mutation and the hash of the code it mutates and
+# is proved against (SOURCE_HASHED): a change there reruns it.  Changes to the checks (tests,
+# fuzzers) keep cached results: a recorded kill stays a kill (its evidence names the check),
+# and `--rerun-survivors` (make mutants MUTANTS_RERUN=1) reruns those that were not killed.
+# The baselines (checks on the original) are keyed by the whole tree (TREE_HASHED).
+# The runner's own logic is versioned by RUNNER_VERSION.
+SOURCE_HASHED = ("firmware", "proofs")
+TREE_HASHED = ("firmware", "proofs", "tests", "reference", "fuzz", "robust", "tools", "Makefile", "mk",
+               "conftest.py", "pytest.ini")
 
 # Unit tests per mutated module: run first.
 TESTS_FOR = {
@@ -122,9 +127,9 @@ def enclosing_function(text: str, offset: int) -> str:
     return name
 
 
-def tree_hash(root: Path = TOP) -> str:
+def tree_hash(root: Path = TOP, parts: tuple[str, ...] = TREE_HASHED) -> str:
     h = hashlib.sha256()
-    for rel in HASHED:
+    for rel in parts:
         p = root / rel
         files = [p] if p.is_file() else sorted(f for f in p.rglob("*") if f.is_file()) if p.exists() else []
         for f in files:
@@ -197,12 +202,13 @@ def unit_tests() -> list[str]:
 _FAILED = re.compile(r"^(?:FAILED|ERROR) (\S+)", re.M)
 
 
-def run_pytest(root: Path, files: list[str], deselect: list[str], stop_first: bool) -> tuple[str, str]:
+def run_pytest(root: Path, files: list[str], deselect: list[str], stop_first: bool,
+               nodes: tuple[str, ...] | list[str] = ()) -> tuple[str, str]:
     """('pass' | 'fail' | 'hang', first failing test or output tail)."""
     cmd = [PY, "-m", "pytest", "-q", "-p", "no:cacheprovider", "-o", "addopts=", "-rfE"]
     cmd += ["-x"] if stop_first else []
     cmd += [f"--deselect={d}" for d in deselect]
-    cmd += [f"tests/{f}" for f in files]
+    cmd += [f"tests/{f}" for f in files] + list(nodes)
     rc, out = sh(cmd, root, timeout=TEST_TIMEOUT_S)
     if rc is None:
         return "hang", f"pytest did not finish in {TEST_TIMEOUT_S} s: " + out[-500:]
@@ -385,17 +391,17 @@ class Baseline:
                 raise SystemExit("mutants: the original tree does not build:\n" + out[-2000:])
         return self._root
 
-    def failing_tests(self) -> list[str]:
+    def test_ok(self, node: str) -> bool:
+        """The test node passes on the original tree."""
         with self.lock:
-            if "failing_tests" not in self.data:
-                print("mutants: baseline unit tests on the original tree ...", flush=True)
-                cmd = [PY, "-m", "pytest", "-q", "-p", "no:cacheprovider", "-o", "addopts=", "-rfE",
-                       *[f"tests/{f}" for f in unit_tests()]]
-                rc, out = sh(cmd, self.root(), timeout=3 * TEST_TIMEOUT_S)
-                self.data["failing_tests"] = sorted(set(_FAILED.findall(out)))
-                print(f"mutants: tests failing on the original (not used): {self.data['failing_tests']}", flush=True)
+            tests = self.data.setdefault("tests", {})
+            if node not in tests:
+                v, ev = run_pytest(self.root(), [], [], stop_first=True, nodes=[node])
+                tests[node] = v
                 self.save()
-            return list(self.data["failing_tests"])
+                if v != "pass":
+                    print(f"mutants: {node} fails on the original too: not used as a killer", flush=True)
+            return tests[node] == "pass"
 
     def proof_ok(self, proof: str, model: str) -> tuple[bool, str]:
         key = f"{proof}[{model}]"
@@ -464,14 +470,34 @@ def run_mutant(m: Mutant, base: Baseline, work_root: Path, fuzz_time: float, log
             stage("build", "stillborn", t, " ".join(err[:3])[:400])
             return done("stillborn", "build", " ".join(err[:3])[:400])
         stage("build", "pass", t)
-        deselect = base.failing_tests()
+        deselect: list[str] = []
+
+        def tests_stage(check: str, files: list[str]) -> str:
+            """Runs the files (stopping at the first failure); a failing test counts only if it
+            passes on the original, else it is deselected and the run goes on."""
+            while True:
+                t = time.monotonic()
+                v, ev = run_pytest(root, files, deselect, stop_first=True) if files else ("pass", "")
+                node = ev.split(" ")[0].rstrip(";") if v == "fail" else ""
+                if v == "fail" and node.startswith("tests/") and not base.test_ok(node):
+                    deselect.append(node)
+                    stage(check, "not used", t, f"{node} fails on the original too")
+                    continue
+                if v == "fail" and node.startswith("tests/"):
+                    # a kill must reproduce: the failing test alone, once more, on the mutant
+                    again, _ = run_pytest(root, [], [], stop_first=True, nodes=[node])
+                    if again == "pass":
+                        deselect.append(node)
+                        stage(check, "not used", t, f"{node} failed once but passes when rerun: flaky")
+                        continue
+                stage(check, v, t, ev)
+                return "" if v == "pass" else ("test:" + node if node else "test:" + check) + "\t" + ev
+
         # unit tests of the module
         first = [f for f in TESTS_FOR.get(m.file, []) if f in unit_tests()]
-        t = time.monotonic()
-        v, ev = run_pytest(root, first, deselect, stop_first=True) if first else ("pass", "")
-        stage("tests", v, t, ev)
-        if v != "pass":
-            return done("killed", "test:" + ev.split(" ")[0].rstrip(";"), ev)
+        k = tests_stage("tests", first)
+        if k:
+            return done("killed", *k.split("\t", 1))
         # proofs
         proofs, skipped = relevant_proofs(root, m, func)
         res["proofs_skipped"] = skipped
@@ -498,25 +524,29 @@ def run_mutant(m: Mutant, base: Baseline, work_root: Path, fuzz_time: float, log
             return done("killed", name, detail)
         # the rest of the unit tests
         rest = [f for f in unit_tests() if f not in first]
-        t = time.monotonic()
-        v, ev = run_pytest(root, rest, deselect, stop_first=True)
-        stage("tests-rest", v, t, ev)
-        if v != "pass":
-            return done("killed", "test:" + ev.split(" ")[0].rstrip(";"), ev)
+        k = tests_stage("tests-rest", rest)
+        if k:
+            return done("killed", *k.split("\t", 1))
         # bounded differential fuzz
-        if fuzz_time > 0 and base.fuzz_ok():
+        if fuzz_time > 0:
             t = time.monotonic()
             v, ev = run_fuzz(root, fuzz_time)
-            stage("fuzz", v, t, ev)
-            if v != "pass":
-                return done("killed", "fuzz:differential", ev)
+            if v != "pass" and not base.fuzz_ok():
+                stage("fuzz", "not used", t, "the campaign fails on the original too")
+            else:
+                stage("fuzz", v, t, ev)
+                if v != "pass":
+                    return done("killed", "fuzz:differential", ev)
         # the radio fuzzer (its harness runs the decoder and the firmware's command path)
-        if m.file in ("radio.c", "control.c") and base.radio_ok():
+        if m.file in ("radio.c", "control.c"):
             t = time.monotonic()
             v, ev = run_radio_fuzz(root, work)
-            stage("radio-fuzz", v, t, ev)
-            if v == "fail":
-                return done("killed", "fuzz:radio", ev)
+            if v == "fail" and not base.radio_ok():
+                stage("radio-fuzz", "not used", t, "the radio fuzzer fails on the original too")
+            else:
+                stage("radio-fuzz", v, t, ev)
+                if v == "fail":
+                    return done("killed", "fuzz:radio", ev)
         if m.equivalent:
             return done("equivalent", "", m.equivalent)
         return done("inconclusive" if inconclusive else "survived", "",
@@ -554,7 +584,7 @@ def report(cat: list[Mutant], results: dict[str, dict[str, Any]], tree: str, wal
         "target": TARGET, "meets_target": scored > 0 and killed / scored >= TARGET and count("not run") == 0,
         "killed_by_check": dict(sorted(by_check.items())),
         "hazard_classes": sorted({m.hazard for m in cat}),
-        "tree": tree, "runner_version": RUNNER_VERSION, "jobs": jobs, "fuzz_seconds_per_mutant": fuzz_time,
+        "sources_hash": tree, "runner_version": RUNNER_VERSION, "jobs": jobs, "fuzz_seconds_per_mutant": fuzz_time,
         "wall_seconds_last_run": wall,
         "mutant_seconds_total": round(sum(r.get("seconds", 0) for r in rows), 1),
         "mutants": rows,
@@ -569,6 +599,8 @@ def main(argv: list[str]) -> int:
     ap.add_argument("--fresh", action="store_true", help="ignore cached results")
     ap.add_argument("--fuzz-time", type=float, default=60.0, help="seconds of differential fuzz per mutant")
     ap.add_argument("--report", type=Path, default=REPORT)
+    ap.add_argument("--rerun-survivors", action="store_true", help="rerun cached mutants that were not killed")
+    ap.add_argument("--report-only", action="store_true", help="write the report from the cache, run nothing")
     ns = ap.parse_args(argv)
     cat = load_catalogue()
     work_root = Path(tempfile.mkdtemp(prefix="iqp-mutants-", dir=os.environ.get("MUTANTS_TMP")))
@@ -584,25 +616,27 @@ def campaign(ns: argparse.Namespace, cat: list[Mutant], work_root: Path) -> int:
     for m in cat:  # every mutation applies to the snapshot's source
         apply(m, (snapshot / "firmware" / "src" / m.file).read_text())
     tree = tree_hash(snapshot)
+    source = tree_hash(snapshot, SOURCE_HASHED)
     base = Baseline(tree, work_root, snapshot, ns.fuzz_time)
     cache_dir = CACHE / "cache"
     cache_dir.mkdir(parents=True, exist_ok=True)
     results: dict[str, dict[str, Any]] = {}
     for m in cat:
-        f = cache_dir / f"{m.id}-{m.key(tree)}.json"
+        f = cache_dir / f"{m.id}-{m.key(source)}.json"
         if f.exists() and not ns.fresh:
             results[m.id] = {**json.loads(f.read_text()), "cached": True}
-    todo = [m for m in cat if re.search(ns.only, m.id) and (ns.fresh or m.id not in results)]
+    rerun = {"survived", "inconclusive", "equivalent"} if ns.rerun_survivors else set()
+    todo = [] if ns.report_only else \
+        [m for m in cat if re.search(ns.only, m.id) and
+         (ns.fresh or m.id not in results or results[m.id]["status"] in rerun)]
     print(f"mutants: {len(cat)} in the catalogue, {len(todo)} to run ({len(results)} cached), "
-          f"{ns.jobs} job(s), tree {tree}", flush=True)
+          f"{ns.jobs} job(s), sources {source}, tree {tree}", flush=True)
     lock = threading.Lock()
 
     def log(s: str) -> None:
         with lock:
             print(s, flush=True)
 
-    if todo:
-        base.failing_tests()
     with cf.ThreadPoolExecutor(max_workers=max(1, ns.jobs)) as ex:
         futs = {ex.submit(run_mutant, m, base, work_root, ns.fuzz_time, log): m for m in todo}
         for i, fu in enumerate(cf.as_completed(futs), 1):
@@ -610,11 +644,16 @@ def campaign(ns: argparse.Namespace, cat: list[Mutant], work_root: Path) -> int:
             r = fu.result()
             r["cached"] = False
             results[m.id] = r
-            (cache_dir / f"{m.id}-{m.key(tree)}.json").write_text(json.dumps(r, indent=1) + "\n")
+            r["tree"] = tree
+            (cache_dir / f"{m.id}-{m.key(source)}.json").write_text(json.dumps(r, indent=1) + "\n")
+            # the report as it stands (a long run can be read while it goes on)
+            part = report(cat, results, source, None, ns.jobs, ns.fuzz_time)
+            ns.report.parent.mkdir(parents=True, exist_ok=True)
+            ns.report.write_text(json.dumps(part, indent=1) + "\n")
             log(f"[{i:>3}/{len(todo)}] {m.id:<36} {r['status']:<12} {r.get('killed_by', '')} "
                 f"({r['seconds']:.0f} s)")
     wall = round(time.monotonic() - t0, 1)
-    rep = report(cat, results, tree, wall, ns.jobs, ns.fuzz_time)
+    rep = report(cat, results, source, wall if todo else None, ns.jobs, ns.fuzz_time)
     ns.report.parent.mkdir(parents=True, exist_ok=True)
     ns.report.write_text(json.dumps(rep, indent=1) + "\n")
     print(f"\nmutants: {rep['killed']} of {rep['total']} killed ({rep['equivalent']} equivalent, "

@@ -388,9 +388,11 @@ def _entry(ctx: Context, *, kind: str, name: str, function: str, variable: str, 
         r_int = max(abs(ctx.to_int(der[0][0], q_spec, range_name, "floor")),
                     abs(ctx.to_int(der[0][1], q_spec, range_name, "ceil")))
         at = "derived"
-    else:
+    elif range_name:
         r_int, at = max(abs(ci[0]), abs(ci[1])), "contract"
-    d["headroom_bits"] = headroom_bits(r_int, word)
+    else:
+        r_int, at = None, "unknown: no proven, derived or contracted bound in this configuration"
+    d["headroom_bits"] = None if r_int is None else headroom_bits(r_int, word)
     d["headroom_at"] = at
     d["bound_int"] = r_int
     d["lsb_physical"] = float(ctx.to_phys(1, q_spec, range_name)) if b is not None else 1.0
@@ -404,7 +406,9 @@ def _entry(ctx: Context, *, kind: str, name: str, function: str, variable: str, 
     typ, why = _typical_lsb(ctx, range_name if kind == "contract" else None, q_spec, obs)
     d["typical_lsb"], d["typical_source"] = typ, why
     d["underflow"] = bool(typ is not None and typ < UNDERFLOW_LSB)
-    if b is not None:
+    if r_int is None:
+        d["max_frac_bits"] = d["min_safe_q"] = None
+    elif b is not None:
         m_stored = mpmath.mpf(r_int) / mpmath.mpf(2) ** b  # the bound in the stored unit
         mq = max_frac_bits(m_stored, word)
         d["max_frac_bits"] = mq

@@ -22,7 +22,8 @@ def _g(x: Any, n: int = 4) -> str:
 def markdown(doc: dict[str, Any], limit: int = 12) -> str:
     qs = [q for q in doc["quantities"] if q["kind"] == "contract"]
     lines = [f"## Overflow report: `{doc['configuration']}`", ""]
-    tight = sorted([q for q in qs if q["q"] != "int"], key=lambda q: q["headroom_bits"])[:limit]
+    tight = sorted([q for q in qs if q["q"] != "int" and q["headroom_bits"] is not None],
+                   key=lambda q: q["headroom_bits"])[:limit]
     lines += ["Least headroom (integer bits left at the proven bound):", "",
               "| quantity | Q | proven max | headroom | min int bits | max err LSB | underflow | proof |",
               "|---|---|---|---|---|---|---|---|"]
@@ -61,10 +62,10 @@ def sweep_table_md(sw: dict[str, Any]) -> str:
             "|---|---|---|---|---|---|"]
     for r in sw["rows"]:
         ce = r.get("first_failure") or {}
-        cetxt = "-" if not ce else f"{ce.get('quantity')} ({ce.get('proof')}): " + ", ".join(
-            f"{k} = {v}" for k, v in list(ce.get("values", {}).items())[:3])
+        cetxt = "-" if not ce else f"{ce.get('quantity')} ({ce.get('proof')}, {ce.get('status')}): " + (", ".join(
+            f"{k} = {v}" for k, v in list(ce.get("values", {}).items())[:4]) or "no counterexample (no verdict)")
         if r.get("fuzz_error"):
-            cetxt += f"; firmware does not build: {r['fuzz_error'][-160:]}"
+            cetxt += f"; firmware does not build: {r['fuzz_error'].split('error: ')[-1][:110]}"
         rows.append(f"| {r['label']} | {r['proofs']} | {cetxt} | {_g(r.get('max_pos_err_m'))} m | "
                     f"{_g(r.get('max_heading_err_rad'))} rad | {_g(r.get('least_headroom'))} ({r.get('least_headroom_q', '-')}) |")
     return "\n".join(rows)
@@ -172,14 +173,15 @@ def write_html(doc: dict[str, Any], path: Path) -> None:
         parts.append("</ul>")
     parts.append("<h2>Ranges</h2>")
     parts.append(f"<img src='{range_bars(doc)}'>")
-    hm = {q["name"]: q["headroom_bits"] for q in doc["quantities"] if q["kind"] == "contract" and q["q"] != "int"}
+    hm = {q["name"]: q["headroom_bits"] for q in doc["quantities"]
+          if q["kind"] == "contract" and q["q"] != "int" and q["headroom_bits"] is not None}
     parts.append(f"<h2>Headroom</h2><img src='{heatmap([(doc['configuration'], hm)], 'headroom bits at the proven bound')}'>")
     cols = ["name", "function", "unit", "q", "contract_min", "contract_max", "derived_min", "derived_max", "proven_min",
             "proven_max", "observed_min", "observed_max", "headroom_bits", "lsb_physical", "max_error_lsb", "underflow",
             "min_safe_q", "proof_status"]
     parts.append("<h2>All quantities</h2><table><tr>" + "".join(f"<th>{c}</th>" for c in cols) + "</tr>")
     for q in doc["quantities"]:
-        cls = "bad" if q["headroom_bits"] < 0 or q["proof_status"] == "failed" else ("und" if q["underflow"] else "")
+        cls = "bad" if (q["headroom_bits"] is not None and q["headroom_bits"] < 0) or q["proof_status"] == "failed" else ("und" if q["underflow"] else "")
         parts.append(f"<tr class='{cls}'>" + "".join(f"<td>{e(_g(q.get(c), 5))}</td>" for c in cols) + "</tr>")
     parts.append("</table>")
     ps = doc.get("proof_summary")

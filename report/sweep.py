@@ -98,6 +98,8 @@ def _tree_hash(roots: tuple[str, ...] = ("firmware", "proofs", "tools/iqp", "fuz
     h = hashlib.sha256()
     for root in roots:
         for f in sorted((TOP / root).rglob("*")):
+            if f.name == "render.py":  # rendering does not change a row
+                continue
             if f.is_file() and f.suffix in (".c", ".h", ".py", ".toml", "") and "failures" not in f.parts:
                 h.update(str(f.relative_to(TOP)).encode())
                 h.update(f.read_bytes())
@@ -126,7 +128,7 @@ def run_point(pt: Point, fuzz_ticks: int, worlds: int, jobs: int, tree: str) -> 
                         capture_output=True, text=True, env=env)
     (d / "prove.log").write_text(pr.stdout + pr.stderr)
     # the fuzz depends on the firmware and its checkers, not on the report's code: its own key
-    fkey = hashlib.sha256(json.dumps([pt.pairs, fuzz_ticks, worlds, FUZZ_SCENARIOS,
+    fkey = hashlib.sha256(json.dumps([cfg.name, fuzz_ticks, worlds, FUZZ_SCENARIOS,
                                       _tree_hash(("firmware", "tools/iqp", "fuzz", "reference"))]).encode()).hexdigest()[:16]
     fstamp = d / "fuzz" / "key"
     if fstamp.exists() and fstamp.read_text() == fkey:
@@ -178,7 +180,8 @@ def summarise(doc: dict[str, Any], cls: str, fuzz_ok: bool) -> dict[str, Any]:
     out["fuzz"] = "ok" if fuzz_ok and fs and not fs["failures"] else ("failures" if fs and fs["failures"] else "not run")
     out["max_pos_err_m"] = (fs or {}).get("max_pos_err_m")
     out["max_heading_err_rad"] = (fs or {}).get("max_heading_err_rad")
-    mine = [q for q in qs if q.get("q_class") == cls] or [q for q in qs if q["q"] != "int"]
+    mine = [q for q in qs if q.get("q_class") == cls and q["headroom_bits"] is not None] or \
+        [q for q in qs if q["q"] != "int" and q["headroom_bits"] is not None]
     low = min(mine, key=lambda q: q["headroom_bits"]) if mine else None
     out["least_headroom"] = None if low is None else low["headroom_bits"]
     out["least_headroom_q"] = None if low is None else low["name"]
@@ -190,8 +193,9 @@ def summarise(doc: dict[str, Any], cls: str, fuzz_ok: bool) -> dict[str, Any]:
 
 def _physical_values(vals: dict[str, str]) -> dict[str, str]:
     """Counterexample values that have a physical unit (units.py gave them one), last first."""
-    keep = {k: v for k, v in vals.items() if "=" in str(v)}
-    return dict(list(keep.items())[-6:])
+    unit = [(k, v) for k, v in vals.items() if "=" in str(v)]
+    raw = [(k, f"{v} (raw)") for k, v in vals.items() if "=" not in str(v) and not k.endswith("_wrapper")]
+    return dict((unit[-4:] + raw[-2:]))
 
 
 def recommend(rows: list[dict[str, Any]]) -> dict[str, dict[str, Any]]:

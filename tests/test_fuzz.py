@@ -146,6 +146,23 @@ def test_observed_values_lie_in_their_contracts(run16, fw):
             assert e["contract_min_int"] <= e["min_int"] <= e["max_int"] <= e["contract_max_int"], e
 
 
+def test_observed_intermediates_lie_in_their_contracts(run16, fw, pq):
+    """The intermediates of the corrections and the latency compensation (innovation, its
+    variance, the gain, the motion sums) and the prediction's Jacobian, as fuzz/diff.py
+    records them, are reported with their contracts and lie inside them (they are the
+    reference's values from the firmware's stage inputs: 1 LSB of slack for the firmware's
+    own rounding)."""
+    res = check(run16, fw, pq)
+    entries = cp.derived_ranges_json(res.observed, fw)
+    names = {e["name"] for e in entries}
+    assert {"gain", "innov_pos", "innov_angle", "innov_cov", "lat_motion", "lat_turn", "lat_spread",
+            "jacobian"} <= names, names
+    for e in entries:
+        assert e["min_int"] <= e["max_int"]
+        if "contract_min_int" in e:
+            assert e["contract_min_int"] - 1 <= e["min_int"] and e["max_int"] <= e["contract_max_int"] + 1, e
+
+
 # ---- the CI profile of the campaign ---------------------------------------------------------------
 
 @settings(derandomize=True, max_examples=6, deadline=None, database=None,

@@ -672,7 +672,10 @@ def run_analysis(ctx: Ctx, name: str, a: dict[str, Any], force: bool) -> dict[st
             second = wp_goals(adir / "wp-report.json").get("lemmas", {})
         else:
             second = {}
-        merged = {g: (second.get(g, v) if not v["valid"] else v) for g, v in first.items()}
+        # the per-lemma results of both phases (not WP's section total, which counts the
+        # second phase only)
+        merged = {g: (second.get(g, v) if not v["valid"] else v) for g, v in first.items()
+                  if not g.startswith("wp:")}
         (adir / "wp-report.json").write_text(json.dumps({"wp:axiomatics": {"": {
             g: {"wp:main": {"total": 1, "valid": 1 if v["valid"] else 0}, **v["provers"]}
             for g, v in merged.items()}}}))

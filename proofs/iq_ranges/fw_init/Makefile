@@ -3,4 +3,5 @@ FUNCTION = fw_init
 USES = odo_enc_init ekf_init lat_init coll_init radio_rx_init radio_stats_init bhv_init
 SOURCES = control.c ekf.c cov.c matrix_gen.c angle.c iqmath.c odometry.c latency.c sensors.c radio.c vfh.c drive.c behaviour.c
 UNWIND = 17
+OBJECT_BITS = 12
 include ../../Makefile.common

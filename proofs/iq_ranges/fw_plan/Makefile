@@ -3,4 +3,5 @@ FUNCTION = fw_plan
 USES = bhv_goal angle_to_rad vfh_evaluate iq_mag iq_atan2
 SOURCES = control.c
 UNWIND = 10
+OBJECT_BITS = 12
 include ../../Makefile.common

@@ -4,4 +4,5 @@ FUNCTION = fw_radio_byte
 USES = radio_receive bhv_command angle_to_rad sensor_pose sensor_mm_to_m
 SOURCES = control.c
 UNWIND = 10
+OBJECT_BITS = 12
 include ../../Makefile.common

@@ -3,4 +3,5 @@ FUNCTION = fw_sense_motion
 USES = odo_update coll_update
 SOURCES = control.c
 UNWIND = 10
+OBJECT_BITS = 12
 include ../../Makefile.common

@@ -5,4 +5,5 @@ USES = fw_radio_byte
 SOURCES = control.c
 UNWIND = 10
 LOOP_CONTRACTS = 1
+OBJECT_BITS = 12
 include ../../Makefile.common

@@ -3,4 +3,5 @@ FUNCTION = fw_tick
 USES = fw_sense_radio fw_sense_motion ekf_predict lat_push fw_correct fw_plan bhv_step drive_delta_angle drive_ramp
 SOURCES = control.c ekf.c cov.c matrix_gen.c angle.c iqmath.c odometry.c latency.c sensors.c radio.c vfh.c drive.c behaviour.c
 UNWIND = 10
+OBJECT_BITS = 12
 include ../../Makefile.common

@@ -3,4 +3,5 @@ FUNCTION = iq_atan2
 USES = mul_q63 atan_phase_of_ratio
 SOURCES = iqmath.c
 UNWIND = 70
+OBJECT_BITS = 12
 include ../../Makefile.common

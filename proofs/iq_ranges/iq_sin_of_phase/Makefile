@@ -4,4 +4,5 @@ FUNCTION = sin_of_phase
 USES = mul_q63
 UNWIND = 12
 INCLUDED_SOURCES = iqmath.c
+OBJECT_BITS = 12
 include ../../Makefile.common
