@@ -123,8 +123,17 @@ def prove_times(summary: Path | None, cold: Path | None, rerun: Path | None) -> 
         c, r = load(cold), load(rerun)
         out["prove_cold_seconds"] = c and c.get("wall_seconds")
         out["prove_rerun_seconds"] = r and r.get("wall_seconds")
-        s = c
-        out["source"] = "BENCH_PROVE=1: make prove run twice by make bench (cold: proof results removed first)"
+        s = c or r
+        out["source"] = ("the last cold and unchanged-rerun make prove of this configuration "
+                         "(build/cfg/<config>/prove-{cold,rerun}.json; BENCH_PROVE=1 makes both)")
+        if c is None:
+            out["reason_cold"] = "no cold make prove recorded yet: make bench BENCH_PROVE=1"
+        if r is None:
+            out["reason_rerun"] = "no unchanged rerun of make prove recorded yet: run make prove twice"
+        if c:
+            out["per_proof_seconds"] = {f"{p['proof']}[{p['model']}]": p.get("seconds")
+                                        for p in c.get("proofs", [])}
+            out["max_proof_seconds"] = max((p.get("seconds") or 0) for p in c.get("proofs", []))
     else:
         s = load(summary)
         if s is None:

@@ -30,7 +30,9 @@ $(BENCH_DIR)/bench_m0.elf: $(patsubst %,$(BENCH_DIR)/m0/%.o,$(BENCH_SRCS) rt_m0)
 	$(V_CMD)$(M0_CC) -mcpu=cortex-m0 -mthumb -mfloat-abi=soft -nostartfiles --specs=nano.specs \
 	  --specs=nosys.specs -Wl,--gc-sections -o $@ $^ -lm -lgcc
 
-BENCH_PROVE_ARGS :=
+# Without BENCH_PROVE: the last cold and unchanged-rerun summaries that make prove recorded.
+BENCH_PROVE_ARGS := $(if $(wildcard $(CFG_DIR)/prove-cold.json),--prove-cold $(CFG_DIR)/prove-cold.json) \
+                    $(if $(wildcard $(CFG_DIR)/prove-rerun.json),--prove-rerun $(CFG_DIR)/prove-rerun.json)
 ifeq ($(BENCH_PROVE),1)
 BENCH_PROVE_ARGS := --prove-cold $(BENCH_DIR)/prove-cold.json --prove-rerun $(BENCH_DIR)/prove-rerun.json
 endif

@@ -619,6 +619,8 @@ def campaign(ns: argparse.Namespace, cat: list[Mutant], work_root: Path) -> int:
     source = tree_hash(snapshot, SOURCE_HASHED)
     base = Baseline(tree, work_root, snapshot, ns.fuzz_time)
     cache_dir = CACHE / "cache"
+    if not ns.report_only:
+        base.root()  # the original must build, or every mutant would be stillborn
     cache_dir.mkdir(parents=True, exist_ok=True)
     results: dict[str, dict[str, Any]] = {}
     for m in cat:

@@ -39,6 +39,100 @@ typedef struct {
     int32_t x, y;
 } dir_t;
 
+/* ---- contracts of the heavy helpers ---------------------------------------------------------
+ * The whole evaluation unrolled (K_OBSTACLE_MAX obstacles x 20 sectors of 64-bit wedge tests,
+ * plus the turning window per obstacle) is beyond CBMC's memory, so the proof is composed:
+ * each helper below is proved against its contract in its own folder
+ * (proofs/iq_ranges/vfh_<helper>, the harness #includes this file to reach it), and its
+ * callers' proofs use the contract instead of the body.  The loops over the obstacles are
+ * proved by their invariants (LOOP_CONTRACTS).  Compilers see plain prototypes. */
+
+/* The rotated table's components: |c X - s Y| <= |X| + |Y| <= sqrt 2 (plus rounding) for the
+ * unit vectors of the table and |c|, |s| <= 1 (iq_sincos_q's contract), so 1.5 in Q_TRIG
+ * bounds them; that keeps every cross and dot product with a displacement on the pose
+ * rectangle below 2^62, and |d| of wall_axis_m defined. */
+#define DIR_MAX (3 * ((int32_t)1 << (Q_TRIG - 1)))
+#define DIR_OK(d, j) (ABS_LE((d)[j].x, DIR_MAX) && ABS_LE((d)[j].y, DIR_MAX))
+/* The sets over the arrays as bounded quantifiers: CBMC expands them where it needs an
+ * instance, while the same 40 or 20 conjuncts written out cost the proofs a minute of
+ * symbolic execution each (measured: vfh_obstacle_inside 67 s with conjuncts, 4 s with
+ * quantifiers).  They appear only in CBMC contracts (compilers and Frama-C see none). */
+#if defined(IQP_CBMC)
+/* The distances of the sectors below n are in VFH_DIST (all of them: n = N_SECTORS).  The
+ * domain is constant, the bound n inside: CBMC instantiates an assumed quantifier only over a
+ * constant domain. */
+#define DISTS_BELOW_OK(d, n)                                                                \
+    __CPROVER_forall {                                                                      \
+        int k_;                                                                             \
+        (0 <= k_ && k_ < N_SECTORS) ==> IMPLIES(k_ < (n), VFH_DIST_OK(d, k_))               \
+    }
+#define DISTS_ALL_OK(d) DISTS_BELOW_OK(d, N_SECTORS)
+#define DIRS_OK(d)                                                                          \
+    __CPROVER_forall {                                                                      \
+        int j_;                                                                             \
+        (0 <= j_ && j_ < N_DIRS) ==> DIR_OK(d, j_)                                          \
+    }
+#endif
+/* A displacement o - p between two points of the pose rectangle. */
+#define W_OK(wx, wy)                                                                        \
+    (IN((int64_t)POSE_X_MIN - POSE_X_MAX, (wx), (int64_t)POSE_X_MAX - POSE_X_MIN) &&         \
+     IN((int64_t)POSE_Y_MIN - POSE_Y_MAX, (wy), (int64_t)POSE_Y_MAX - POSE_Y_MIN))
+/* The write set "the 20 distances" (a sub-object of vfh_result_t: not the whole result). */
+#if defined(IQP_CBMC)
+#define DISTS_TARGET(d) __CPROVER_object_upto((d), sizeof(int32_t) * N_SECTORS)
+#endif
+
+/* The exact products (proofs/iq_ranges/vfh_cross, vfh_dot): without overflow for a table
+ * entry within DIR_MAX and a displacement on the pose rectangle.  The solver needs seconds per
+ * 64-bit product (vfh_cross: 16 s for its two), so the callers' proofs take them by these
+ * contracts.  Components, not a pointer to the entry: the contract then needs no object. */
+static int64_t cross(int32_t ex, int32_t ey, int32_t wx, int32_t wy)
+    REQUIRES(ABS_LE(ex, DIR_MAX) && ABS_LE(ey, DIR_MAX) && W_OK(wx, wy));
+static int64_t dot(int32_t ex, int32_t ey, int32_t wx, int32_t wy)
+    REQUIRES(ABS_LE(ex, DIR_MAX) && ABS_LE(ey, DIR_MAX) && W_OK(wx, wy));
+/* Every sector's distance to the wall rectangle (proofs/iq_ranges/vfh_wall_distances). */
+static void wall_distances(int32_t x_m, int32_t y_m, const dir_t dir[N_DIRS],
+                           int32_t dist_m[N_SECTORS])
+    REQUIRES(IN_RANGE(POSE_X, x_m) && IN_RANGE(POSE_Y, y_m))
+    REQUIRES(VALID_ARRAY(dir, N_DIRS) && VALID_ARRAY(dist_m, N_SECTORS) && DIRS_OK(dir))
+    ASSIGNS(DISTS_TARGET(dist_m))
+    ENSURES(DISTS_ALL_OK(dist_m));
+/* One obstacle outside / inside its disc (proofs/iq_ranges/vfh_obstacle_outside, _inside):
+ * the distances stay in VFH_DIST. */
+static void obstacle_outside(const dir_t dir[N_DIRS], int32_t wx, int32_t wy,
+                             int32_t dist_m[N_SECTORS])
+    REQUIRES(VALID_ARRAY(dir, N_DIRS) && VALID_ARRAY(dist_m, N_SECTORS))
+    REQUIRES(DIRS_OK(dir) && W_OK(wx, wy) && DISTS_ALL_OK(dist_m))
+    ASSIGNS(DISTS_TARGET(dist_m))
+    ENSURES(DISTS_ALL_OK(dist_m));
+static void obstacle_inside(const dir_t dir[N_DIRS], int32_t wx, int32_t wy,
+                            int32_t dist_m[N_SECTORS])
+    REQUIRES(VALID_ARRAY(dir, N_DIRS) && VALID_ARRAY(dist_m, N_SECTORS))
+    REQUIRES(DIRS_OK(dir) && W_OK(wx, wy) && DISTS_ALL_OK(dist_m))
+    ASSIGNS(DISTS_TARGET(dist_m))
+    ENSURES(DISTS_ALL_OK(dist_m));
+/* All obstacles (proofs/iq_ranges/vfh_obstacle_distances, its loop by invariant): what
+ * VFH_RESULT_OK says of the distances, `inside` and `ignored`. */
+static void obstacle_distances(int32_t x_m, int32_t y_m, const dir_t dir[N_DIRS],
+                               const obstacles_t *obs, vfh_result_t *out)
+    REQUIRES(IN_RANGE(POSE_X, x_m) && IN_RANGE(POSE_Y, y_m))
+    REQUIRES(VALID_ARRAY(dir, N_DIRS) && VALID(obs) && VALID(out))
+    REQUIRES(DIRS_OK(dir) && DISTS_ALL_OK(out->dist_m))
+    ASSIGNS(DISTS_TARGET(out->dist_m), out->inside, out->ignored)
+    ENSURES(DISTS_ALL_OK(out->dist_m) && (out->inside & out->ignored) == 0u)
+    ENSURES(out->inside <= VFH_OBSTACLE_MASK && out->ignored <= VFH_OBSTACLE_MASK);
+/* The turning window, fine, relative to psi (proofs/iq_ranges/vfh_turn_window, its loop by
+ * invariant): phi_right in [-pi, 0], phi_left in [0, pi]. */
+static void turn_window(int32_t x_m, int32_t y_m, int32_t psi_rad, int64_t psi,
+                        const obstacles_t *obs, const vfh_result_t *out, int64_t *right,
+                        int64_t *left)
+    REQUIRES(IN_RANGE(POSE_X, x_m) && IN_RANGE(POSE_Y, y_m) && IN_RANGE(VFH_HEADING, psi_rad))
+    REQUIRES(-PI_FINE <= psi && psi < PI_FINE)
+    REQUIRES(VALID(obs) && VALID(out) && VALID(right) && VALID(left))
+    REQUIRES(IN_RANGE(VFH_TURN_RADIUS, out->turn_radius_m))
+    ASSIGNS(*right, *left)
+    ENSURES(IN(-PI_FINE, *right, 0) && IN(0, *left, PI_FINE));
+
 static uint32_t bit(int k)
 {
     return (uint32_t)1 << k;
@@ -86,14 +180,14 @@ static int64_t bearing_fine(int32_t bearing)
 
 /* e x w and e . w for a unit vector e (Q_TRIG) and a displacement w (Q_POS): exact, in
  * Q(Q_TRIG + Q_POS); each product is below 2^61 for Q_TRIG <= 30, Q_POS <= 29. */
-static int64_t cross(const dir_t *e, int32_t wx, int32_t wy)
+static int64_t cross(int32_t ex, int32_t ey, int32_t wx, int32_t wy)
 {
-    return (int64_t)e->x * wy - (int64_t)e->y * wx;
+    return (int64_t)ex * wy - (int64_t)ey * wx;
 }
 
-static int64_t dot(const dir_t *e, int32_t wx, int32_t wy)
+static int64_t dot(int32_t ex, int32_t ey, int32_t wx, int32_t wy)
 {
-    return (int64_t)e->x * wx + (int64_t)e->y * wy;
+    return (int64_t)ex * wx + (int64_t)ey * wy;
 }
 
 /* ---- goal ---------------------------------------------------------------------------- */
@@ -150,7 +244,12 @@ static void wall_distances(int32_t x_m, int32_t y_m, const dir_t dir[N_DIRS],
                            int32_t dist_m[N_SECTORS])
 {
     int k;
-    for (k = 0; k < N_SECTORS; k++) {
+    /* By induction in the proof (vfh_wall_distances): the sectors done are in range. */
+    for (k = 0; k < N_SECTORS; k++)
+        LOOP_ASSIGNS(k, DISTS_TARGET(dist_m))
+        LOOP_INVARIANT(0 <= k && k <= N_SECTORS && DISTS_BELOW_OK(dist_m, k))
+        LOOP_DECREASES(N_SECTORS - k)
+    {
         const dir_t *c = &dir[2 * k];
         dist_m[k] = fx_min(wall_axis_m(x_m, VFH_WALL_X_MIN, VFH_WALL_X_MAX, c->x),
                            wall_axis_m(y_m, VFH_WALL_Y_MIN, VFH_WALL_Y_MAX, c->y));
@@ -166,8 +265,8 @@ typedef struct {
 static edge_t edge_test(const dir_t *e, int32_t wx, int32_t wy)
 {
     edge_t t;
-    t.cross = cross(e, wx, wy);
-    t.dot = dot(e, wx, wy);
+    t.cross = cross(e->x, e->y, wx, wy);
+    t.dot = dot(e->x, e->y, wx, wy);
     return t;
 }
 
@@ -197,7 +296,12 @@ static void obstacle_outside(const dir_t dir[N_DIRS], int32_t wx, int32_t wy,
     int32_t d = fx_max(iq_mag(wx, wy) - K_VFH_ENLARGE, 0);
     edge_t lo = edge_test(&dir[N_DIRS - 1], wx, wy);
     int k;
-    for (k = 0; k < N_SECTORS; k++) {
+    /* By induction in the proof (vfh_obstacle_outside): a distance only shrinks to d >= 0. */
+    for (k = 0; k < N_SECTORS; k++)
+        LOOP_ASSIGNS(k, lo, DISTS_TARGET(dist_m))
+        LOOP_INVARIANT(0 <= k && k <= N_SECTORS && DISTS_ALL_OK(dist_m))
+        LOOP_DECREASES(N_SECTORS - k)
+    {
         edge_t hi = edge_test(&dir[2 * k + 1], wx, wy);
         if (d < dist_m[k] && disc_meets_wedge(&lo, &hi)) {
             dist_m[k] = d;
@@ -212,8 +316,13 @@ static void obstacle_inside(const dir_t dir[N_DIRS], int32_t wx, int32_t wy,
                             int32_t dist_m[N_SECTORS])
 {
     int k;
-    for (k = 0; k < N_SECTORS; k++) {
-        if (dot(&dir[2 * k], wx, wy) > 0) {
+    /* By induction in the proof (vfh_obstacle_inside): a distance only drops to 0. */
+    for (k = 0; k < N_SECTORS; k++)
+        LOOP_ASSIGNS(k, DISTS_TARGET(dist_m))
+        LOOP_INVARIANT(0 <= k && k <= N_SECTORS && DISTS_ALL_OK(dist_m))
+        LOOP_DECREASES(N_SECTORS - k)
+    {
+        if (dot(dir[2 * k].x, dir[2 * k].y, wx, wy) > 0) {
             dist_m[k] = 0;
         }
     }
@@ -245,7 +354,15 @@ static void obstacle_distances(int32_t x_m, int32_t y_m, const dir_t dir[N_DIRS]
     int i;
     out->inside = 0u;
     out->ignored = 0u;
-    for (i = 0; i < K_OBSTACLE_MAX; i++) {
+    /* By induction in the proof (vfh_obstacle_distances): only bits below i are set, never
+     * both for one obstacle, and the distances stay in range. */
+    for (i = 0; i < K_OBSTACLE_MAX; i++)
+        LOOP_ASSIGNS(i, DISTS_TARGET(out->dist_m), out->inside, out->ignored)
+        LOOP_INVARIANT(0 <= i && i <= K_OBSTACLE_MAX && DISTS_ALL_OK(out->dist_m) &&
+                       out->inside < ((uint32_t)1 << i) && out->ignored < ((uint32_t)1 << i) &&
+                       (out->inside & out->ignored) == 0u)
+        LOOP_DECREASES(K_OBSTACLE_MAX - i)
+    {
         int32_t wx, wy;
         if (!obstacle_usable(obs, i)) {
             out->ignored |= obs->valid & bit(i);
@@ -313,7 +430,13 @@ static void turn_window(int32_t x_m, int32_t y_m, int32_t psi_rad, int64_t psi,
     *right = -PI_FINE;
     *left = PI_FINE;
     iq_sincos_q(psi_rad, Q_ANGLE, Q_TRIG, &s, &c); /* n = (-sin psi, cos psi) */
-    for (i = 0; i < K_OBSTACLE_MAX; i++) {
+    /* By induction in the proof (vfh_turn_window): both ends stay on their side. */
+    for (i = 0; i < K_OBSTACLE_MAX; i++)
+        LOOP_ASSIGNS(i, *right, *left)
+        LOOP_INVARIANT(0 <= i && i <= K_OBSTACLE_MAX && IN(-PI_FINE, *right, 0) &&
+                       IN(0, *left, PI_FINE))
+        LOOP_DECREASES(K_OBSTACLE_MAX - i)
+    {
         int32_t wx, wy;
         int64_t wn, alpha;
         int to_right, to_left;

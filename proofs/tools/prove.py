@@ -81,6 +81,7 @@ def run_proof(pdir: Path, model: str, base_pairs: list[str]) -> dict[str, Any]:
     cfg, cdir = cfg_for(pairs)
     group = pdir.parent.name
     out = cdir / "proofs" / group / pdir.name / model
+    before = (out / "result.json").stat().st_mtime_ns if (out / "result.json").exists() else None
     t0 = time.monotonic()
     r = subprocess.run(["make", "-s", "-C", str(pdir), "result", f"MODEL={model}", f"OUT={out}",
                         f"CFG_INC={cdir / 'include'}", f"CFG_FLAGS={' '.join(cfg.defines())}",
@@ -95,7 +96,7 @@ def run_proof(pdir: Path, model: str, base_pairs: list[str]) -> dict[str, Any]:
     res = json.loads(res_file.read_text())
     res["proof"] = f"{group}/{pdir.name}"
     res["config"] = cfg.name
-    res["cached"] = wall < 0.5 * max(res.get("seconds", 0), 0.01)
+    res["cached"] = before is not None and res_file.stat().st_mtime_ns == before  # make ran nothing
     res["dir"] = str(out)
     if not res["cached"] and os.environ.get("IQP_VIEWER", "1") == "1":
         res["viewer"] = report.viewer(res, REPORTS)  # in this worker, beside the other proofs
@@ -185,6 +186,15 @@ def main(argv: list[str]) -> int:
                "proofs": results, "check_proofs": {"ok": checks.returncode == 0, "output": checks.stdout},
                "ok": not bad and checks.returncode == 0}
     ns.summary.write_text(json.dumps(summary, indent=1) + "\n")
+    # The last whole cold run (every CBMC proof ran) and unchanged rerun (none ran) of this
+    # configuration, for make bench: build/cfg/<config>/prove-{cold,rerun}.json.
+    cbmc = [r for r in results if r.get("tool") == "cbmc"]
+    if not ns.only and cbmc:
+        kind = "cold" if not any(r.get("cached") for r in cbmc) else (
+            "rerun" if all(r.get("cached") for r in cbmc) else "")
+        if kind:
+            (TOP / "build" / "cfg" / summary["configuration"] / f"prove-{kind}.json").write_text(
+                json.dumps(summary, indent=1) + "\n")
     subprocess.run([sys.executable, str(TOP / "proofs" / "tools" / "report.py"), str(ns.summary)],
                    env=env())
     print()
