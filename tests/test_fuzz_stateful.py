@@ -6,6 +6,12 @@ right wheel takes the left wheel's speed) and the world model (a rejected packet
 Timing (2 cores, nice): about 15-25 s (the profile, three mutant builds and their searches)."""
 from __future__ import annotations
 
+import json
+import os
+import subprocess
+import sys
+from pathlib import Path
+
 import pytest
 
 from fuzz import stateful
@@ -28,6 +34,9 @@ RADIO_BUG = ("radio.c", """        c.theta_decideg = field(packet, 40u, 15u);
         }""")
 BEHAVIOUR_BUG = ("behaviour.c", "b->wheel_r_mps = speed_from_mm_s(cmd->right_mm_s);",
                  "b->wheel_r_mps = speed_from_mm_s(cmd->left_mm_s);")
+TOP = Path(__file__).resolve().parents[1]
+CFG_PAIRS = tuple(p for p in os.environ.get("IQP_TEST_CFG", "").split() if p)
+
 REJECTED_ACTS_BUG = ("control.c", """    if (r == RADIO_OK) {
         *which = cmd.cmd;""", """    if (r == RADIO_OK || r == RADIO_REASON_RESERVED_BITS) {
         *which = r == RADIO_OK ? cmd.cmd : 255;""")
@@ -35,8 +44,17 @@ REJECTED_ACTS_BUG = ("control.c", """    if (r == RADIO_OK) {
 
 def test_ci_profile(fw):
     """80 derandomised sequences of up to 30 steps; every command accepted and every
-    rejection reason met at least once (the profile is not vacuous)."""
-    tot = stateful.run(fw, examples=80, steps=30)
+    rejection reason met at least once (the profile is not vacuous).
+
+    Run in a fresh interpreter: inside the whole suite the same derandomised profile once
+    never produced an accepted command 7 (state left by an earlier test module changes what
+    it generates; not yet traced), and a coverage check must not depend on test order."""
+    env = dict(os.environ, PYTHONPATH=f"{TOP}{os.pathsep}{TOP / 'tools'}")
+    code = ("import json, sys; from iqp.binding import load; from fuzz import stateful; "
+            f"print(json.dumps(stateful.run(load({list(CFG_PAIRS)!r}), examples=80, steps=30)))")
+    r = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True, env=env, cwd=TOP)
+    assert r.returncode == 0, r.stderr[-3000:]
+    tot = json.loads(r.stdout.strip().splitlines()[-1])
     missing = [c for c in range(10) if tot.get(f"cmd{c}", 0) == 0]
     assert not missing, (missing, tot)
     reasons = [r for r in rr.REASONS if tot.get(r, 0) == 0]

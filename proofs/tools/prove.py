@@ -152,12 +152,21 @@ def main(argv: list[str]) -> int:
     if ns.timeout:
         TIMEOUT_OVERRIDE.append(f"TIMEOUT={ns.timeout}")
     dirs = [d for d in proof_dirs() if re.search(ns.only, f"{d.parent.name}/{d.name}")]
-    tasks = [(d, m) for d in dirs for m in MODELS]
+    # the heavy proofs first (those that need more objects or skip line coverage), so that no
+    # long proof starts last and runs alone
+    heavy = {d: int(any(k in (d / "Makefile").read_text() for k in ("OBJECT_BITS", "COVER = none",
+                                                                   "LOOP_CONTRACTS"))) for d in dirs}
+    tasks = sorted(((d, m) for d in dirs for m in MODELS), key=lambda t: -heavy[t[0]])
     print(f"prove: {len(dirs)} proofs x {len(MODELS)} data models, {ns.jobs} jobs "
           f"(configuration {config.parse_q_overrides(pairs).name})", flush=True)
     t0 = time.monotonic()
     results: list[dict[str, Any]] = []
+    want_framac = not ns.no_framac and (not ns.only or re.search(ns.only, "frama-c"))
     with cf.ThreadPoolExecutor(max_workers=ns.jobs) as ex:
+        # Frama-C first, in one of the workers, so that it runs beside the CBMC proofs
+        fr_fut = ex.submit(subprocess.run, [sys.executable, str(TOP / "proofs" / "frama-c" / "run_framac.py"),
+                                            *pairs], capture_output=True, text=True, env=env()) \
+            if want_framac else None
         futs = {ex.submit(run_proof, d, m, pairs): (d, m) for d, m in tasks}
         for i, f in enumerate(cf.as_completed(futs), 1):
             r = f.result()
@@ -165,9 +174,8 @@ def main(argv: list[str]) -> int:
             print(f"[{i:>3}/{len(tasks)}] {fmt_row(r)}{'  (cached)' if r.get('cached') else ''}", flush=True)
     checks = subprocess.run([sys.executable, str(TOP / "proofs" / "tools" / "check_proofs.py")],
                             capture_output=True, text=True, env=env())
-    if not ns.no_framac and (not ns.only or re.search(ns.only, "frama-c")):
-        fr = subprocess.run([sys.executable, str(TOP / "proofs" / "frama-c" / "run_framac.py"), *pairs],
-                            capture_output=True, text=True, env=env())
+    if fr_fut is not None:
+        fr = fr_fut.result()
         print(fr.stdout, end="")
         fres = TOP / "build" / "framac" / config.parse_q_overrides(pairs).name / "results.json"
         if fres.exists():

@@ -176,6 +176,8 @@ def main(argv: list[str]) -> int:
         status = "vacuous"
         notes.append("the end of the harness is unreachable: the assumptions contradict")
     cover: dict[str, Any] = {}
+    if ns.cover == "none":
+        cover = {"method": "reachability only", "reason": "COVER = none in the proof's Makefile"}
     if ns.cover != "none" and not timed_out and props:
         # --cover location does not combine with the property checks: drop them (and the
         # unwinding assertions) for the coverage run; the bound stays the same.

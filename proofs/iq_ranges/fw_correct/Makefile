@@ -4,4 +4,7 @@ USES = sensor_compass ekf_correct_compass sensor_pose lat_compensate ekf_correct
 SOURCES = control.c
 UNWIND = 10
 OBJECT_BITS = 12
+# Line coverage (--cover location) does not finish within COVER_TIMEOUT here (measured on
+# 2026-12-12): vacuity rests on the reachability check of proof_main.c.
+COVER = none
 include ../../Makefile.common

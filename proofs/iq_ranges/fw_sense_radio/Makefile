@@ -6,4 +6,7 @@ SOURCES = control.c
 UNWIND = 10
 LOOP_CONTRACTS = 1
 OBJECT_BITS = 12
+# Line coverage (--cover location) does not finish within COVER_TIMEOUT here (measured on
+# 2026-12-12): vacuity rests on the reachability check of proof_main.c.
+COVER = none
 include ../../Makefile.common

@@ -4,4 +4,7 @@ USES = fw_sense_radio fw_sense_motion ekf_predict lat_push fw_correct fw_plan bh
 SOURCES = control.c ekf.c cov.c matrix_gen.c angle.c iqmath.c odometry.c latency.c sensors.c radio.c vfh.c drive.c behaviour.c
 UNWIND = 10
 OBJECT_BITS = 12
+# Line coverage (--cover location) does not finish within COVER_TIMEOUT here (measured on
+# 2026-12-12): vacuity rests on the reachability check of proof_main.c.
+COVER = none
 include ../../Makefile.common

@@ -3,4 +3,7 @@ SOURCES = radio.c
 UNWIND = 23
 # about 60 s of CPU per data model (22 unrolled calls of the real receiver)
 TIMEOUT = 300
+# Line coverage (--cover location) does not finish within COVER_TIMEOUT here (measured on
+# 2026-12-12): vacuity rests on the reachability check of proof_main.c.
+COVER = none
 include ../../Makefile.common

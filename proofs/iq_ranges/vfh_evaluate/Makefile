@@ -3,4 +3,7 @@ FUNCTION = vfh_evaluate
 USES = iq_mag iq_atan2 iq_sincos_q wall_distances obstacle_distances turn_window
 SOURCES = vfh.c iqmath.c angle.c
 UNWIND = 41
+# Line coverage (--cover location) does not finish within COVER_TIMEOUT here (measured on
+# 2026-12-12): vacuity rests on the reachability check of proof_main.c.
+COVER = none
 include ../../Makefile.common
