@@ -34,7 +34,11 @@ from reference import odometry as ro
 from reference.backend import F64, MP
 from reference.params import params
 
-FAST_WORLDS, FAST_TICKS = 16, 1000
+# The campaign's operating point (fuzz/campaign.py --worlds default 512): the simulator and the
+# check are vectorised over worlds, so the per-tick rate depends on the batch; a small batch is
+# recorded too, for a sense of the fixed per-tick cost.
+FAST_WORLDS, FAST_TICKS = 512, 400
+SMALL_WORLDS, SMALL_TICKS = 16, 1000
 MP_WORLDS, MP_TICKS = 1, 200
 PLAIN_TICKS = 100
 
@@ -77,7 +81,7 @@ def main(argv: list[str]) -> int:
     ns = ap.parse_args(argv)
     fw, pq = load(ns.pairs), params(tuple(ns.pairs), quantized=True)
     f64 = F64()
-    sim_s, chk_s, mp_s, plain = [], [], [], []
+    sim_s, chk_s, small_s, mp_s, plain = [], [], [], [], []
     for k in range(ns.repeat):
         print(f"fuzz_bench: run {k + 1}/{ns.repeat}", file=sys.stderr, flush=True)
         ts, rec = record(fw, pq, FAST_WORLDS, FAST_TICKS, seed=k)
@@ -86,6 +90,11 @@ def main(argv: list[str]) -> int:
             raise SystemExit(f"fuzz_bench: the fast path found violations: {res.summary()}")
         sim_s.append(ts)
         chk_s.append(tc)
+        ts_small, rec_small = record(fw, pq, SMALL_WORLDS, SMALL_TICKS, seed=k)
+        tc_small, res_small = timed(lambda: check(rec_small, fw, pq, f64))
+        if not res_small.ok:
+            raise SystemExit(f"fuzz_bench: the fast path found violations: {res_small.summary()}")
+        small_s.append(ts_small + tc_small)
         _, rec_mp = record(fw, pq, MP_WORLDS, MP_TICKS, seed=k)
         tm, res_mp = timed(lambda: check(rec_mp, fw, pq, MP()))
         if not res_mp.ok:
@@ -100,11 +109,15 @@ def main(argv: list[str]) -> int:
         "fast_path_ticks_per_second": round(fast, 1),
         "fast_path_sim_ticks_per_second": round(n_fast / statistics.median(sim_s), 1),
         "fast_path_check_ticks_per_second": round(n_fast / statistics.median(chk_s), 1),
+        "fast_path_small_batch_ticks_per_second": round(SMALL_WORLDS * SMALL_TICKS / statistics.median(small_s), 1),
+        "fast_path_target_ticks_per_second": 1e5,
+        "fast_path_target_met": fast >= 1e5,
         "mpmath_path_ticks_per_second": round(mp_rate, 2),
         "plain_mpmath_loop_ticks_per_second": round(plain_rate, 2),
         "fast_over_plain_mpmath": round(fast / plain_rate, 1),
         "mpmath_path_over_plain_mpmath": round(mp_rate / plain_rate, 2),
-        "setup": {"fast": f"{FAST_WORLDS} worlds x {FAST_TICKS} ticks, sensors on, square drive",
+        "setup": {"fast": f"{FAST_WORLDS} worlds x {FAST_TICKS} ticks, sensors on, square drive (one process: per core)",
+                  "small_batch": f"{SMALL_WORLDS} worlds x {SMALL_TICKS} ticks",
                   "mpmath": f"{MP_WORLDS} world x {MP_TICKS} ticks", "plain": f"{PLAIN_TICKS} ticks",
                   "repeat": ns.repeat, "statistic": "median"},
         "source": "bench/fuzz_bench.py (fuzz/sim.py + fuzz/diff.py)",

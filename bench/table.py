@@ -37,8 +37,12 @@ def render(r: dict[str, Any]) -> str:
          f"(target ≤ {100 * r['tick_budget_target']:.0f} %: {'met' if r['tick_target_met'] else 'NOT met'}) |",
          f"| the same tick on a Cortex-M0 | {fmt(r['tick_m0_insns'])} instructions, ~{fmt(r['tick_m0_cycles_estimate'])} cycles |",
          f"| `make prove` cold / unchanged rerun | {fmt(r['prove_cold_seconds'], ' s')} / {fmt(r['prove_rerun_seconds'], ' s')} |",
-         f"| fuzz fast path (sim + float64 check) | {fmt(r['fuzz_ticks_per_second'])} ticks/s |"]
+         f"| fuzz fast path (sim + float64 check, one core) | {fmt(r['fuzz_ticks_per_second'])} ticks/s"]
     fz = r.get("fuzz", {})
+    if "fast_path_target_met" in fz:
+        L[-1] += (f" at the campaign's batch (target ≥ 10⁵: {'met' if fz['fast_path_target_met'] else 'NOT met'}); "
+                  f"{fmt(fz['fast_path_small_batch_ticks_per_second'])} ticks/s with 16 worlds")
+    L[-1] += " |"
     if "mpmath_path_ticks_per_second" in fz:
         L.append(f"| fuzz mpmath path / plain mpmath loop | {fmt(fz['mpmath_path_ticks_per_second'])} / "
                  f"{fmt(fz['plain_mpmath_loop_ticks_per_second'])} ticks/s (fast path {fmt(fz['fast_over_plain_mpmath'])}× the plain loop) |")

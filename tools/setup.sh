@@ -26,8 +26,9 @@ as_root() {
 # --- Debian 12 packages ------------------------------------------------------------------
 # frama-c-base 25 (Eva, WP, RTE, Report), why3 + z3 + cvc4 for WP, the no-FPU ARM cross
 # compiler with newlib, clang with its sanitizer/libFuzzer runtime, qemu-user for running
-# Cortex-M0 code, valgrind for instruction counts.
-APT_PACKAGES=(frama-c-base why3 z3 cvc4 gcc-arm-none-eabi libnewlib-arm-none-eabi
+# Cortex-M0 code, valgrind for instruction counts, CaDiCaL as CBMC's SAT solver
+# (proofs/Makefile.common: 2-3x faster than the built-in MiniSat on the solver-bound proofs).
+APT_PACKAGES=(frama-c-base why3 z3 cvc4 cadical gcc-arm-none-eabi libnewlib-arm-none-eabi
               clang libclang-rt-14-dev llvm qemu-user valgrind gcc make)
 
 setup_apt() {

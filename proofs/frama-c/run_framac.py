@@ -201,7 +201,7 @@ def wp_command(ctx: Ctx, a: dict[str, Any], adir: Path, lemmas: list[str] | None
            "-warn-right-shift-negative"]
     if a["inline"]:
         cmd += ["-inline-calls", ",".join(a["inline"])]
-    common = ["-wp-par", "2", "-wp-session", str(adir / "session"),
+    common = ["-wp-par", str(WP_PAR[0]), "-wp-session", str(adir / "session"),
               "-wp-cache", "update", "-wp-cache-dir", str(TOP / "build" / "framac" / "wp-cache")]
     if a.get("lemmas_only") and lemmas is None:
         cmd += ["-wp", "-wp-prop", "@lemma", "-wp-prover", "none", "-wp-auto",
@@ -698,14 +698,21 @@ def run_analysis(ctx: Ctx, name: str, a: dict[str, Any], force: bool) -> dict[st
     return res
 
 
+# prover processes per WP analysis: --jobs (1 inside make prove, where Frama-C takes one of the
+# proof workers beside CBMC)
+WP_PAR = [2]
+
+
 def main(argv: list[str]) -> int:
     ap = argparse.ArgumentParser(description="Frama-C analyses of one configuration")
     ap.add_argument("pairs", nargs="*", help="KEY=VALUE configuration (as for make)")
     ap.add_argument("--only", default="", help="regular expression on analysis names")
     ap.add_argument("--force", action="store_true", help="ignore the stamps")
-    ap.add_argument("--jobs", type=int, default=2, help="analyses run at once (Eva, single-threaded, runs beside WP)")
+    ap.add_argument("--jobs", type=int, default=2,
+                    help="analyses run at once, and prover processes per WP analysis (-wp-par)")
     ap.add_argument("--list", action="store_true", help="list the analyses")
     ns = ap.parse_args(argv)
+    WP_PAR[0] = max(1, ns.jobs)
     pairs = [p for p in ns.pairs if "=" in p and p.split("=", 1)[1] != ""]
     table = analyses()
     if ns.list:
@@ -721,7 +728,7 @@ def main(argv: list[str]) -> int:
     names = [n for n in table if re.search(ns.only, n)]
     print(f"frama-c: {len(names)} analyses, configuration {ctx.name}", flush=True)
     results: dict[str, dict[str, Any]] = {}
-    # Eva is single-threaded: it runs beside the WP analyses (which use -wp-par 2).
+    # Eva is single-threaded: it runs beside the WP analyses (which use -wp-par JOBS).
     with cf.ThreadPoolExecutor(max_workers=max(1, ns.jobs)) as ex:
         futs = {ex.submit(run_analysis, ctx, n, table[n], ns.force): n for n in names}
         for f in cf.as_completed(futs):

@@ -164,8 +164,9 @@ def main(argv: list[str]) -> int:
     want_framac = not ns.no_framac and (not ns.only or re.search(ns.only, "frama-c"))
     with cf.ThreadPoolExecutor(max_workers=ns.jobs) as ex:
         # Frama-C first, in one of the workers, so that it runs beside the CBMC proofs
+        # (--jobs 1: one analysis and one prover process at a time, in its one worker)
         fr_fut = ex.submit(subprocess.run, [sys.executable, str(TOP / "proofs" / "frama-c" / "run_framac.py"),
-                                            *pairs], capture_output=True, text=True, env=env()) \
+                                            "--jobs", "1", *pairs], capture_output=True, text=True, env=env()) \
             if want_framac else None
         futs = {ex.submit(run_proof, d, m, pairs): (d, m) for d, m in tasks}
         for i, f in enumerate(cf.as_completed(futs), 1):

@@ -17,7 +17,8 @@ Verdicts (result.json "status"):
                      explained in the proof folder's coverage_gaps.txt
 
 Vacuity: proof_main.c ends the harness with an assertion that must fail (be reachable); if
-CBMC proves it, the assumptions contradict and the proof is vacuous.  Coverage: a second run
+CBMC proves it, the assumptions contradict and the proof is vacuous (checked in both data
+models).  Coverage: a second run (LP64 only: the lines are the same in LP32)
 with --cover location (time-limited) lists the reachable lines of the firmware sources under
 proof; lines never reached must be explained in coverage_gaps.txt beside the harness
 ("file.c:/regex/ reason"), or the proof is vacuous.
@@ -146,9 +147,21 @@ def main(argv: list[str]) -> int:
     cmd = ns.cmd[1:] if ns.cmd and ns.cmd[0] == "--" else ns.cmd
     out = Path(ns.out)
     cfg = json.loads((Path(ns.cfg_inc).parent / "config.json").read_text())
-    stdout, secs, timed_out = run(cmd + ["--json-ui", "--trace"], ns.timeout)
-    (out / "cbmc.json").write_text(stdout)
+    # Without --trace first: the reachability check always fails, and its trace (the whole
+    # harness, contract machinery included) costs time and tens of MB of JSON for nothing.
+    # A negative proof, and a proof with an unexpected failure, runs again with traces so
+    # that its counterexamples can be reported.
+    traced = ns.expect == "fail"
+    stdout, secs, timed_out = run(cmd + ["--json-ui"] + (["--trace"] if traced else []), ns.timeout)
     allprops = results(parse_json(stdout))
+    if not traced and not timed_out and any(p.get("status") == "FAILURE" and
+                                            "iqp-reachability" not in p.get("description", "")
+                                            for p in allprops):
+        tstdout, tsecs, ttimeout = run(cmd + ["--json-ui", "--trace"], ns.timeout)
+        secs += tsecs
+        if not ttimeout and results(parse_json(tstdout)):
+            stdout, allprops = tstdout, results(parse_json(tstdout))
+    (out / "cbmc.json").write_text(stdout)
     reach = [p for p in allprops if "iqp-reachability" in p.get("description", "")]
     props = [p for p in allprops if p not in reach]
     reachable = bool(reach) and reach[0].get("status") == "FAILURE"
@@ -178,10 +191,19 @@ def main(argv: list[str]) -> int:
     cover: dict[str, Any] = {}
     if ns.cover == "none":
         cover = {"method": "reachability only", "reason": "COVER = none in the proof's Makefile"}
-    if ns.cover != "none" and not timed_out and props:
+    elif ns.model == "lp32":
+        # The same source lines as the LP64 run of this proof, which measures their coverage;
+        # this run's vacuity rests on its own reachability check.
+        cover = {"method": "reachability only", "reason": "line coverage is measured by the LP64 run"}
+    if cover == {} and not timed_out and props:
         # --cover location does not combine with the property checks: drop them (and the
         # unwinding assertions) for the coverage run; the bound stays the same.
-        ccmd = [a for a in cmd if not (a.endswith("-check") or a == "--unwinding-assertions")]
+        # The coverage run also keeps CBMC's own incremental solver (an external one is not
+        # incremental, and --cover asks one query per goal) and does not slice.
+        ccmd = [a for i, a in enumerate(cmd)
+                if not (a.endswith("-check") or a in ("--unwinding-assertions", "--slice-formula",
+                                                      "--external-sat-solver")
+                        or (i > 0 and cmd[i - 1] == "--external-sat-solver"))]
         cstdout, csecs, ctimeout = run(ccmd + ["--cover", "location", "--json-ui"], ns.cover_timeout)
         (out / "coverage.json").write_text(cstdout)
         gls = [g for g in goals(parse_json(cstdout)) if is_firmware(g.get("sourceLocation", {}))]

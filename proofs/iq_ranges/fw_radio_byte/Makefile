@@ -5,4 +5,7 @@ USES = radio_receive bhv_command angle_to_rad sensor_pose sensor_mm_to_m
 SOURCES = control.c
 UNWIND = 10
 OBJECT_BITS = 12
+# Line coverage (--cover location) does not finish within COVER_TIMEOUT here (measured on
+# 2026-12-17): vacuity rests on the reachability check of proof_main.c.
+COVER = none
 include ../../Makefile.common

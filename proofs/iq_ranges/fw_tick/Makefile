@@ -7,4 +7,10 @@ OBJECT_BITS = 12
 # Line coverage (--cover location) does not finish within COVER_TIMEOUT here (measured on
 # 2026-12-12): vacuity rests on the reachability check of proof_main.c.
 COVER = none
+# Symbolic execution dominates here (fw_t's arrays, field by field): without array field
+# sensitivity it takes 40 % less time (fw_tick LP32: 84 s -> 53 s, 2026-12-17).
+CBMC_FLAGS = --no-array-field-sensitivity
+# 50-110 s of CPU per data model beside another proof on 2 cores (2026-12-17); the limit
+# leaves room for a loaded machine (the 120 s target is tracked by make bench).
+TIMEOUT = 240
 include ../../Makefile.common
