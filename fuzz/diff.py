@@ -16,6 +16,7 @@ single-step figures):
 * raw inputs (exact, integer): encoder changes and their validation, collision detection,
   sensor word validation, every radio byte's outcome and command;
 * odometry: d_l, d_r, dtheta 0.5 LSB; dx 0.57 LSB_p; dy 1 + 2^-9 LSB_p;
+* every heading the firmware reports (each stage): normalised, 0 <= theta < 2 K_ANGLE_HALF, exactly;
 * prediction from the firmware's increments: x, y 0.5 + 2^-14 LSB_p; theta exact, except
   that a heading crossing 0 / 2 pi is normalised with the integer turn 2 K_ANGLE_HALF, which
   differs from 2 pi by d_turn < 1 LSB_a (every stage); P: 1.003 + 0.5 + 1e-6 + 2 * 0.503 * 2^(c-t) * 4 (1 + |a|) LSB_c;
@@ -112,6 +113,7 @@ class Checker:
         # keep=True: every error array is kept, in call order (the float64 / mpmath cross-check)
         self.keep: dict[str, list[np.ndarray]] | None = None
         self.d_turn = abs(2 * fw.k("angle_half") - 2 * math.pi * 2 ** self.q["ANGLE"])
+        self.turn = 2 * fw.k("angle_half")
         self.obs: dict[str, tuple[float, float]] = {}
 
     # --- bookkeeping -------------------------------------------------------------------------
@@ -191,6 +193,13 @@ class Checker:
             crossed = np.abs(self.b.to_float(st.th - th_in)) > math.pi
             eth = eth + np.where(crossed, self.d_turn, 0.0)
         self._cmp(f"{stage}.theta", np.zeros(len(dth)), dth, eth, "ANGLE", tick, mask)
+        # The comparison above is modulo a turn; the firmware's heading must also be
+        # normalised, 0 <= theta < 2 K_ANGLE_HALF (10.4), exactly.
+        th = np.asarray(pose["theta"], dtype=np.int64)
+        normalised = (th >= 0) & (th < self.turn)
+        if mask is not None:
+            normalised = normalised | ~np.asarray(mask, dtype=bool)
+        self._exact(f"{stage}.theta_normalised", normalised, np.ones(normalised.shape, dtype=bool), tick)
         for k, (i, j) in IDX.items():
             self._cmp(f"{stage}.P{k}", cov[k], st.P[:, i, j], E[:, i, j], "COV", tick, mask)
 
