@@ -20,16 +20,17 @@ def test_generated_file_is_current(gen):
 
 
 def test_stale_generated_file_is_detected(tmp_path):
-    """Negative test: a changed line in a generated file makes --check fail."""
-    target = TOP / "firmware" / "src" / "matrix_gen.c"
-    original = target.read_text()
-    try:
-        target.write_text(original.replace("Q_TRIG", "Q_TRIG + 1", 1))
-        r = subprocess.run([sys.executable, str(TOP / "tools" / "gen_matrix.py"), "--check"],
-                           capture_output=True, text=True)
-        assert r.returncode == 1 and "stale" in r.stderr
-    finally:
-        target.write_text(original)
+    """Negative test: a changed line in a generated file makes --check fail.  The change is
+    made to a copy (--root), never to the tree: the proofs depend on the file's time stamp."""
+    for rel in ("firmware/src/matrix_gen.c", "firmware/include/matrix_gen.h"):
+        (tmp_path / rel).parent.mkdir(parents=True, exist_ok=True)
+        (tmp_path / rel).write_text((TOP / rel).read_text())
+    check = [sys.executable, str(TOP / "tools" / "gen_matrix.py"), "--check", "--root", str(tmp_path)]
+    assert subprocess.run(check, capture_output=True, text=True).returncode == 0
+    target = tmp_path / "firmware" / "src" / "matrix_gen.c"
+    target.write_text(target.read_text().replace("Q_TRIG", "Q_TRIG + 1", 1))
+    r = subprocess.run(check, capture_output=True, text=True)
+    assert r.returncode == 1 and "stale" in r.stderr
 
 
 def test_ranges_header_rejects_another_configuration(fw, tmp_path):

@@ -3,6 +3,7 @@
 
     gen_matrix.py            write firmware/include/matrix_gen.h and firmware/src/matrix_gen.c
     gen_matrix.py --check    exit 1 if the checked-in files differ (run by make test)
+    gen_matrix.py --check --root DIR   the same for the copies under DIR
 
 The thesis generated one C function per matrix product because the C28x compiler did not
 unroll loops (10.7), including products with a transposed operand computed without forming
@@ -223,13 +224,21 @@ def render() -> tuple[str, str]:
 
 def main(argv: list[str]) -> int:
     h, c = render()
+    # --root DIR: check (or write) the files under DIR instead of this tree (the negative
+    # test checks a stale copy without touching the sources the proofs depend on)
+    root = TOP
+    if "--root" in argv:
+        i = argv.index("--root")
+        root, argv = Path(argv[i + 1]), argv[:i] + argv[i + 2:]
+    outs = ((root / OUT_H.relative_to(TOP), h), (root / OUT_C.relative_to(TOP), c))
     if argv == ["--check"]:
-        stale = [p for p, t in ((OUT_H, h), (OUT_C, c)) if not p.exists() or p.read_text() != t]
+        stale = [p for p, t in outs if not p.exists() or p.read_text() != t]
         for p in stale:
             print(f"{p} is stale: run tools/gen_matrix.py", file=sys.stderr)
         return 1 if stale else 0
-    OUT_H.write_text(h)
-    OUT_C.write_text(c)
+    for p, t in outs:  # unchanged files keep their time stamp (make prove reruns nothing)
+        if not p.exists() or p.read_text() != t:
+            p.write_text(t)
     return 0
 
 
