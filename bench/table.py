@@ -72,7 +72,8 @@ def with_readme_table(readme: str, table: str) -> str:
     """README.md with the text between the bench-table markers replaced by the table."""
     head, rest = readme.split(README_START, 1)
     _old, tail = rest.split(README_END, 1)
-    body = "\n".join(ln for ln in table.splitlines() if not ln.startswith("<!--"))
+    # the table's links are relative to docs/; the README is one level up
+    body = "\n".join(ln for ln in table.splitlines() if not ln.startswith("<!--")).replace("](bench.md)", "](docs/bench.md)")
     return f"{head}{README_START}\n{body}\n{README_END}{tail}"
 
 
