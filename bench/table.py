@@ -40,7 +40,8 @@ def render(r: dict[str, Any]) -> str:
          f"| fuzz fast path (sim + float64 check, one core) | {fmt(r['fuzz_ticks_per_second'])} ticks/s"]
     fz = r.get("fuzz", {})
     if "fast_path_target_met" in fz:
-        L[-1] += (f" at the campaign's batch (target ≥ 10⁵: {'met' if fz['fast_path_target_met'] else 'NOT met'}); "
+        L[-1] += (f" with {fz['setup']['fast'].split(' x ')[0]}, all sensors every tick (target ≥ 10⁵: {'met' if fz['fast_path_target_met'] else 'NOT met'} "
+                  "in this sensor-heavy batch; `make fuzz` reports its campaign's own rate, see docs/bench.md §4); "
                   f"{fmt(fz['fast_path_small_batch_ticks_per_second'])} ticks/s with 16 worlds")
     L[-1] += " |"
     if "mpmath_path_ticks_per_second" in fz:
