@@ -33,7 +33,7 @@ setup: ## install everything this project needs (Debian 12; idempotent)
 build: $(SETUP_STAMP) $(CFG_HDR) $(TOP)/build/host ## build build/host/libfirmware.{a,so}
 	@echo "build/host -> build/cfg/$(CFG_NAME)/host"
 
-binding: $(SETUP_STAMP) $(CFG_DIR)/$(VARIANT)/bind/.built ## build the Python binding (VARIANT=host|checked|san)
+binding: $(SETUP_STAMP) $(CFG_DIR)/$(VARIANT)/bind/.built ## build the Python binding (VARIANT=host|checked|san|observe)
 
 print-cfg-dir:
 	@echo $(CFG_DIR)

@@ -254,6 +254,37 @@ def observed(rec: Record, fw: Firmware, masks: dict[str, np.ndarray] | None = No
     return out
 
 
+# Intermediates the trace does not carry: the observe build's value probes
+# (firmware/include/observe.h) record every value the firmware itself computes at each
+# "function.variable" site, over every tick of the campaign.  The report joins them with
+# Frama-C Eva's range of the same name (report/quantities.py).
+OBSERVE_VARIANT = "observe"
+
+
+def read_sites(fw: Firmware) -> dict[str, tuple[int, int, int]]:
+    """site -> (min, max, count) of the probes, the records of one name merged; empty for a
+    build without probes."""
+    mn, mx, n = fw.ffi.new("int64_t *"), fw.ffi.new("int64_t *"), fw.ffi.new("uint64_t *")
+    out: dict[str, tuple[int, int, int]] = {}
+    for i in range(int(fw.lib.fw_observe_count())):
+        name_p = fw.lib.fw_observe_get(i, mn, mx, n)
+        if name_p == fw.ffi.NULL or n[0] == 0:
+            continue
+        merge_sites(out, {fw.ffi.string(name_p).decode(): (int(mn[0]), int(mx[0]), int(n[0]))})
+    return out
+
+
+def merge_sites(acc: dict[str, tuple[int, int, int]], new: dict[str, tuple[int, int, int]]) -> None:
+    for k, (lo, hi, n) in new.items():
+        a = acc.get(k)
+        acc[k] = (lo, hi, n) if a is None else (min(a[0], lo), max(a[1], hi), a[2] + n)
+
+
+def sites_json(acc: dict[str, tuple[int, int, int]]) -> list[dict[str, Any]]:
+    """Entries {site, min_int, max_int, count}: integers as the C variable holds them."""
+    return [{"site": k, "min_int": lo, "max_int": hi, "count": n} for k, (lo, hi, n) in sorted(acc.items())]
+
+
 def merge_ranges(acc: dict[str, tuple[int, int]], new: dict[str, tuple[int, int]]) -> None:
     for k, (lo, hi) in new.items():
         a = acc.get(k)
@@ -371,6 +402,7 @@ class Stats:
     failures: list[dict[str, Any]] = dataclasses.field(default_factory=list)
     ranges: dict[str, tuple[int, int]] = dataclasses.field(default_factory=dict)
     derived: dict[str, tuple[float, float]] = dataclasses.field(default_factory=dict)
+    sites: dict[str, tuple[int, int, int]] = dataclasses.field(default_factory=dict)  # read_sites
     cross_max: dict[str, float] = dataclasses.field(default_factory=dict)
     vfh_cross: dict[str, float] = dataclasses.field(default_factory=dict)
     stateful: dict[str, int] = dataclasses.field(default_factory=dict)
@@ -402,6 +434,7 @@ class Stats:
         self.failures += other.failures
         merge_ranges(self.ranges, other.ranges)
         merge_ranges(self.derived, other.derived)
+        merge_sites(self.sites, other.sites)
         _merge_vfh_cross(self.vfh_cross, other.vfh_cross)
         for d, od in ((self.stateful, other.stateful), (self.near, other.near)):
             for k, v in od.items():
@@ -423,7 +456,8 @@ def _worker(args: tuple[int, float, int, int, str | None]) -> Stats:
     from hypothesis import seed as hseed
     from hypothesis.database import DirectoryBasedExampleDatabase
 
-    fw = load([])
+    fw = load([], variant=OBSERVE_VARIANT)  # the firmware of the host build, with its probes
+    fw.lib.fw_observe_reset()
     p = params((), quantized=True)
     stats = Stats()
     t_end = time.monotonic() + seconds
@@ -506,6 +540,7 @@ def _worker(args: tuple[int, float, int, int, str | None]) -> Stats:
         if not isinstance(getattr(e, "__cause__", None), Stop) and "Stop" not in repr(e):
             raise
     progress()
+    stats.sites = read_sites(fw)
     return stats
 
 
@@ -556,7 +591,9 @@ def main(argv: list[str]) -> int:
     (REPORT_DIR / "summary.json").write_text(json.dumps(summary, indent=1))
     (REPORT_DIR / "observed_ranges.json").write_text(json.dumps(
         {"config": fw.cfg.get("name"), "source": "make fuzz", "examples": st.examples, "ticks": st.ticks,
-         "quantities": ranges_json(st.ranges, fw) + derived_ranges_json(st.derived, fw)}, indent=1))
+         "quantities": ranges_json(st.ranges, fw) + derived_ranges_json(st.derived, fw),
+         "sites_source": f"value probes of the {OBSERVE_VARIANT} build (firmware/include/observe.h) on every tick",
+         "sites": sites_json(st.sites)}, indent=1))
     print(f"fuzz: {st.examples} examples, {st.ticks} ticks in {wall:.0f} s, {rate:,.0f} ticks/s per core "
           f"(mpmath per tick: {mp_rate:.1f} ticks/s, ratio {rate / mp_rate:,.0f}), failures: {len(st.failures)}")
     print(f"  -> {REPORT_DIR / 'summary.json'}, {REPORT_DIR / 'observed_ranges.json'}")

@@ -21,6 +21,8 @@ NOFLOAT_FLAG := $(shell $(CC) -mgeneral-regs-only -x c -c /dev/null -o /dev/null
 #   host     the normal build (build/host points at this configuration's copy)
 #   checked  -DIQP_CHECKED: every wrapping IQ narrowing traps
 #   san      ASan + UBSan, trapping on signed overflow and every other undefined behaviour
+#   observe  -DIQP_OBSERVE: the value probes of observe.h record every intermediate's range
+#            (make fuzz runs it, for the overflow report's observed ranges)
 define fw_variant
 $(1)_DIR := $$(CFG_DIR)/$(1)
 $(1)_OBJS := $$(patsubst $$(FW_SRC_DIR)/%.c,$$($(1)_DIR)/obj/%.o,$$(FW_SRCS))
@@ -39,6 +41,7 @@ SAN_FLAGS := -fsanitize=address,undefined -fno-sanitize-recover=all -fno-omit-fr
 $(eval $(call fw_variant,host,$(NOFLOAT_FLAG),))
 $(eval $(call fw_variant,checked,$(NOFLOAT_FLAG) -DIQP_CHECKED,))
 $(eval $(call fw_variant,san,-DIQP_CHECKED $(SAN_FLAGS),$(SAN_FLAGS)))
+$(eval $(call fw_variant,observe,$(NOFLOAT_FLAG) -DIQP_OBSERVE,))
 
 HOST_LIB_A := $(host_DIR)/libfirmware.a
 HOST_LIB_SO := $(host_DIR)/libfirmware.so
@@ -59,3 +62,4 @@ endef
 $(eval $(call fw_binding,host))
 $(eval $(call fw_binding,checked))
 $(eval $(call fw_binding,san))
+$(eval $(call fw_binding,observe))

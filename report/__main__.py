@@ -41,6 +41,9 @@ def main(argv: list[str]) -> int:
           ", ".join(str(p.relative_to(TOP)) if p.is_relative_to(TOP) else str(p) for p in paths))
     if missing:
         print(f"  without a derived or proven bound: {', '.join(missing)}")
+    for field, names in doc["completeness"]["unfilled"].items():
+        print(f"  {field} not filled for {len(names)} of {len(doc['quantities'])}: " + ", ".join(names[:8])
+              + (", ..." if len(names) > 8 else ""))
     if doc.get("diff"):
         print(f"  against {doc['diff']['baseline']}: {len(doc['diff']['changes'])} quantities changed")
     return 0

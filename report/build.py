@@ -39,12 +39,24 @@ def document(cfg: config.QConfig, prove_summary: Path | None = None, fuzz_dir: P
             "fuzz": str(fuzz_dir or "reports/fuzz") if ctx.fuzz_summary else None,
         },
         "quantities": qs,
+        "completeness": completeness(qs),
         "proof_summary": proof_summary(proofs),
         "fuzz_summary": fuzz_summary(ctx.fuzz_summary),
         "accuracy": accuracy_table(collect.accuracy()),
         "robustness": collect.robustness(),
     }
     return doc
+
+
+# the fields every quantity should have (the report issue's list); None means not filled
+REQUIRED_FIELDS = ("contract_min", "contract_max", "derived_min", "derived_max", "proven_min", "proven_max",
+                   "observed_min", "observed_max", "headroom_bits", "lsb_physical", "max_error_lsb", "min_safe_q")
+
+
+def completeness(qs: list[dict[str, Any]]) -> dict[str, Any]:
+    """Which quantities leave which required fields unfilled (each row's *_source says why)."""
+    unfilled = {f: [q["name"] for q in qs if q.get(f) is None] for f in REQUIRED_FIELDS}
+    return {"quantities": len(qs), "unfilled": {f: n for f, n in unfilled.items() if n}}
 
 
 def proof_summary(p: dict[str, Any] | None) -> dict[str, Any] | None:

@@ -138,6 +138,27 @@ EVA_OF: dict[tuple[str, str], E] = {
     ("drive_speed_law", "v2"): (None, "SPEED", "m^2/s^2", 31, None),
 }
 
+
+# contracted quantities that the trace does not carry and no EVA_OF intermediate holds: the
+# probes (firmware/include/observe.h) on the C variables that do, in the quantity's format.
+# turn_rate has none: no C variable holds the delta-angle mode's turn rate (drive.c works with
+# the half wheel-speed difference, drive_delta_angle.half).
+CONTRACT_PROBES: dict[str, list[str]] = {
+    "noise_ds": ["ekf_process_noise.ds_m"], "sensor_mm": ["sensor_mm_to_m.m"],
+    "vfh_heading": ["vfh_evaluate.heading_rad"],
+    "radio_speed_mm_s": ["radio_parse.c.left_mm_s", "radio_parse.c.right_mm_s"],
+    "radio_x_mm": ["radio_parse.c.x_mm"], "radio_y_mm": ["radio_parse.c.y_mm"],
+    "radio_theta_decideg": ["radio_parse.c.theta_decideg"], "radio_obstacle": ["radio_parse.c.number"],
+}
+
+
+def probe_sites() -> list[str]:
+    """The firmware probes whose ranges the report reads: every intermediate that the fuzzer's
+    trace does not carry, and CONTRACT_PROBES, named function.variable."""
+    return [f"{f}.{v}" for (f, v), e in EVA_OF.items() if e[4] is None] + \
+        [k for ks in CONTRACT_PROBES.values() for k in ks]
+
+
 # fuzz summary max_error keys (diff.py stages) per quantity, all in the quantity's Q class
 ERR_OF: dict[str, list[str]] = {
     "enc_delta": ["odo.pulses"], "wheel_step": ["odo.dl", "odo.dr"], "odo_dtheta": ["odo.dtheta"],
@@ -206,6 +227,9 @@ class Context:
         self.eva = eva or []
         self.fuzz_summary = fuzz_summary if fuzz_summary and fuzz_summary.get("config") == cfg.name else None
         self.observed = observed if observed and observed.get("config") == cfg.name else None
+        # the observe build's probes (fuzz/campaign.py read_sites): "function.variable" -> ints
+        self.sites: dict[str, tuple[int, int]] = {
+            e["site"]: (int(e["min_int"]), int(e["max_int"])) for e in (self.observed or {}).get("sites", [])}
         self._eva_index: dict[tuple[str, str], tuple[int, int]] = {}
         for e in self.eva:
             k = (e["function"], e["variable"])
@@ -265,6 +289,12 @@ class Context:
             return None
         return min(int(q["min_int"]) for q in qs), max(int(q["max_int"]) for q in qs)
 
+    def site_range(self, sites: list[str]) -> tuple[int, int] | None:
+        got = [self.sites[k] for k in sites if k in self.sites]
+        if not got:
+            return None
+        return min(g[0] for g in got), max(g[1] for g in got)
+
     def max_error(self, name: str) -> float | None:
         if not self.fuzz_summary:
             return None
@@ -302,21 +332,26 @@ def build(ctx: Context) -> list[dict[str, Any]]:
     """Every quantity's entry of overflow.json for one configuration."""
     out: list[dict[str, Any]] = []
     eva_keys_of: dict[str, list[tuple[str, str]]] = {}
-    for k, (name, *_rest) in EVA_OF.items():
+    sites_of: dict[str, list[str]] = {}  # probes inside a contracted quantity, in its format
+    for k, (name, q_spec, *_rest) in EVA_OF.items():
         if name:
             eva_keys_of.setdefault(name, []).append(k)
+            if name in ctx.entries and q_spec == ctx.entries[name].q:
+                sites_of.setdefault(name, []).append(f"{k[0]}.{k[1]}")
+    for name, ks in CONTRACT_PROBES.items():
+        sites_of.setdefault(name, []).extend(ks)
     for name, e in ctx.entries.items():
         if e.kind != "range":
             continue
         out.append(_entry(ctx, kind="contract", name=name, function=_producer(name), variable=name,
                           q_spec=e.q, unit=e.unit, word=WORD_BITS, range_name=name,
-                          eva_keys=eva_keys_of.get(name, []), fields=None))
+                          eva_keys=eva_keys_of.get(name, []), fields=None, sites=sites_of.get(name, [])))
     for (func, var), (rname, q_spec, unit, word, field) in EVA_OF.items():
         if (func, var) not in ctx._eva_index and ctx.eva:
             continue
         out.append(_entry(ctx, kind="intermediate", name=f"{func}.{var}", function=func, variable=var,
                           q_spec=q_spec, unit=unit, word=word, range_name=rname, eva_keys=[(func, var)],
-                          fields=[field] if field else []))
+                          fields=[field] if field else [], sites=[] if field else [f"{func}.{var}"]))
     return out
 
 
@@ -326,7 +361,8 @@ def _producer(name: str) -> str:
 
 
 def _entry(ctx: Context, *, kind: str, name: str, function: str, variable: str, q_spec: str, unit: str,
-           word: int, range_name: str | None, eva_keys: list[tuple[str, str]], fields: list[str] | None) -> dict[str, Any]:
+           word: int, range_name: str | None, eva_keys: list[tuple[str, str]], fields: list[str] | None,
+           sites: list[str]) -> dict[str, Any]:
     b = ctx.bits(q_spec)
     d: dict[str, Any] = {"name": name, "kind": kind, "function": function, "variable": variable, "unit": unit,
                          "q": "int" if b is None else f"Q{b}", "q_class": q_class(q_spec) if b is not None else None,
@@ -376,11 +412,16 @@ def _entry(ctx: Context, *, kind: str, name: str, function: str, variable: str, 
     d["proven_min_int"], d["proven_max_int"] = lo_i, hi_i
     d["proven_source"] = " and ".join(src) if src else "not proven (no passing proof, no Eva range)"
     # observed (fuzz)
+    # observed (fuzz): the trace where it carries the quantity, else the firmware's probes
     obs = ctx.observed_range(range_name if kind == "contract" else None, fields if kind != "contract" else None)
+    obs_src = "reports/fuzz/observed_ranges.json (trace)"
+    if obs is None and sites:
+        obs = ctx.site_range(sites)
+        obs_src = "reports/fuzz/observed_ranges.json (probes: " + ", ".join(k for k in sites if k in ctx.sites) + ")"
     d["observed_min"] = None if obs is None else ctx.to_phys(obs[0], q_spec, range_name)
     d["observed_max"] = None if obs is None else ctx.to_phys(obs[1], q_spec, range_name)
-    d["observed_source"] = ("reports/fuzz/observed_ranges.json" if obs is not None else
-                            "not traced by the fuzzer" if ctx.observed else "no fuzz results of this configuration")
+    d["observed_source"] = (obs_src if obs is not None else
+                            "not traced by the fuzzer and no probe" if ctx.observed else "no fuzz results of this configuration")
     # headroom at the proven bound (else the derived, else the contract)
     if lo_i is not None:
         r_int, at = max(abs(lo_i), abs(hi_i)), "proven"

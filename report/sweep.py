@@ -268,7 +268,8 @@ def fuzz_one(out_dir: Path, pairs: list[str], ticks: int, worlds: int) -> int:
     from reference.params import params
 
     try:
-        fw = load(pairs)
+        fw = load(pairs, variant=campaign.OBSERVE_VARIANT)
+        fw.lib.fw_observe_reset()
     except subprocess.CalledProcessError as e:  # the configuration does not build
         err = [ln for ln in (e.stderr or "").splitlines() if "error" in ln][:1]
         print("BUILD FAILED: " + (err[0] if err else (e.stderr or "")[-300:]), flush=True)
@@ -282,6 +283,7 @@ def fuzz_one(out_dir: Path, pairs: list[str], ticks: int, worlds: int) -> int:
         if not o.result.ok:
             st.failures.append({"violation": str(o.result.violations[0]), "scenario": o.scenario.to_json()})
         print(f"  {kind}: {o.result.ticks} ticks x {o.result.worlds} worlds, ok={o.result.ok}", flush=True)
+    st.sites = campaign.read_sites(fw)
     out_dir.mkdir(parents=True, exist_ok=True)
     summary = {"config": fw.cfg.get("name"), "seed": 0, "jobs": 1, "seconds": time.perf_counter() - t0,
                "examples": st.examples, "ticks": st.ticks, "ticks_per_second": st.ticks / max(st.fuzz_seconds, 1e-9),
@@ -291,7 +293,8 @@ def fuzz_one(out_dir: Path, pairs: list[str], ticks: int, worlds: int) -> int:
     (out_dir / "summary.json").write_text(json.dumps(summary, indent=1))
     (out_dir / "observed_ranges.json").write_text(json.dumps(
         {"config": fw.cfg.get("name"), "source": "make report SWEEP (bounded fuzz)", "examples": st.examples,
-         "ticks": st.ticks, "quantities": campaign.ranges_json(st.ranges, fw)}, indent=1))
+         "ticks": st.ticks, "quantities": campaign.ranges_json(st.ranges, fw),
+         "sites": campaign.sites_json(st.sites)}, indent=1))
     return 0
 
 

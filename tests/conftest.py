@@ -28,3 +28,10 @@ def pq() -> Params:
 def pp() -> Params:
     """Exact physical parameters of ranges.toml."""
     return params(CFG_PAIRS)
+
+
+@pytest.fixture(scope="session")
+def fw_observe() -> Firmware:
+    """The observe build of the same configuration: the host build with the value probes of
+    firmware/include/observe.h."""
+    return load(list(CFG_PAIRS), variant="observe")

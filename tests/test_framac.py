@@ -24,8 +24,8 @@ CFG_PAIRS = [p for p in os.environ.get("IQP_TEST_CFG", "").split() if p]
 CFG = config.parse_q_overrides(CFG_PAIRS)
 CFG_DIR = TOP / "build" / "cfg" / CFG.name
 OUT = TOP / "build" / "framac" / CFG.name
-EXPECTED = {"frama-c/wp-lemmas", "frama-c/wp-angle", "frama-c/wp-iqmath", "frama-c/eva-latency",
-            "frama-c/eva-tick"}
+EXPECTED = {"frama-c/wp-lemmas", "frama-c/wp-angle", "frama-c/wp-iqmath-div", "frama-c/wp-iqmath-q63",
+            "frama-c/wp-iqmath-sin", "frama-c/wp-iqmath-atan", "frama-c/eva-latency", "frama-c/eva-tick"}
 
 pytestmark = pytest.mark.skipif(shutil.which("frama-c") is None, reason="frama-c not installed")
 

@@ -24,4 +24,13 @@ void fw_batch_run(fw_t *fw, const fw_inputs_t *in, fw_outputs_t *out, fw_trace_t
 void fw_batch_init(fw_t *fw, const pose_t *start, int32_t var_pos, int32_t var_theta,
                    uint32_t lanes);
 
+/* The probes of the observe build (observe.h, -DIQP_OBSERVE): the number of probe records
+ * that have seen a value, and record i's "function.variable" name, extremes and count (NULL
+ * for an i out of range).  Every other build has no probes: the count is 0.  Several records
+ * may carry one name (one per expansion of OBSERVE); the reader merges them. */
+int32_t fw_observe_count(void);
+const char *fw_observe_get(int32_t i, int64_t *min, int64_t *max, uint64_t *n);
+/* Forgets every recorded value (the records stay known). */
+void fw_observe_reset(void);
+
 #endif /* IQP_HOST_BATCH_H */

@@ -2,6 +2,7 @@
 #include "cov.h"
 
 #include "fxp.h"
+#include "observe.h"
 
 int32_t cov_sat_diag(int64_t v)
 {
@@ -19,6 +20,9 @@ int cov_add_diag(cov_t *p, int32_t qx, int32_t qy, int32_t qt)
      * collision, 10.19), and 2 P_MAX need not fit Q_COV. */
     int64_t x = (int64_t)p->xx + qx, y = (int64_t)p->yy + qy, t = (int64_t)p->tt + qt;
     int clipped = COV_DIAG_CLIPS(x) + COV_DIAG_CLIPS(y) + COV_DIAG_CLIPS(t);
+    OBSERVE("cov_add_diag", "x", x);
+    OBSERVE("cov_add_diag", "y", y);
+    OBSERVE("cov_add_diag", "t", t);
     /* The off-diagonal entries come from A P Aᵀ, which may leave them just outside. */
     clipped += COV_OFF_CLIPS(p->xy) + COV_OFF_CLIPS(p->xt) + COV_OFF_CLIPS(p->yt);
     p->xx = cov_sat_diag(x);

@@ -5,11 +5,13 @@
 #include "IQmathLib.h"
 #include "angle.h"
 #include "fxp.h"
+#include "observe.h"
 
 int32_t drive_speed_law(int32_t s_m)
 {
     /* (11.3) v(s) = sqrt(2 a s): 2 a s in (m/s)^2, Q_SPEED. */
     int32_t v2 = fx_mul(K_A_MAX, Q_SPEED - 1, s_m, Q_POS, Q_SPEED);
+    OBSERVE("drive_speed_law", "v2", v2);
     return fx_min(iq_sqrt(v2, Q_SPEED), K_V_WHEEL_MAX);
 }
 
@@ -28,9 +30,11 @@ void drive_delta_angle(int32_t v_mps, int32_t dpsi_rad, int32_t *vl_mps, int32_t
                         Q_ANGLE, Q_SPEED);
     int32_t half = fx_min(fx_min(lin, iq_sqrt(u2, Q_SPEED)), K_V_WHEEL_MAX);
     int32_t room, v;
+    OBSERVE("drive_delta_angle", "half", half);
     if (dpsi_rad < 0) {
         half = -half;
     }
+    OBSERVE("drive_delta_angle", "half", half);
     /* Keep the turn, give up forward speed: |v| + |half| <= v_max. */
     room = K_V_WHEEL_MAX - fx_abs(half);
     v = fx_clamp(v_mps, -room, room);

@@ -4,6 +4,7 @@
 #include "IQmathLib.h"
 #include "fxp.h"
 #include "matrix_gen.h"
+#include "observe.h"
 
 void ekf_init(ekf_t *f, const pose_t *x0, int32_t var_pos, int32_t var_theta)
 {
@@ -78,6 +79,7 @@ void ekf_process_noise(int32_t ds_m, int32_t s, int32_t c, int32_t *qx, int32_t 
 {
     /* v_* = c_* Delta s (10.12, after the table): c_* in Q(COV+20), Delta s in Q_POS. */
     int64_t vx = fx_round_shift64((int64_t)ds_m * K_C_X, Q_POS);
+    OBSERVE("ekf_process_noise", "ds_m", ds_m);
     int64_t vy = fx_round_shift64((int64_t)ds_m * K_C_Y, Q_POS);
     int64_t vt = fx_round_shift64((int64_t)ds_m * K_C_THETA, Q_POS);
     int64_t as = fx_abs(s), ac = fx_abs(c);
@@ -87,6 +89,11 @@ void ekf_process_noise(int32_t ds_m, int32_t s, int32_t c, int32_t *qx, int32_t 
     *qx = iq_narrow(fx_round_shift64(vx * ac + vy * as, Q_TRIG + 20));
     *qy = iq_narrow(fx_round_shift64(vx * as + vy * ac, Q_TRIG + 20));
     *qt = iq_narrow(fx_round_shift64(vt, 20));
+    OBSERVE("ekf_process_noise", "vx", vx);
+    OBSERVE("ekf_process_noise", "vt", vt);
+    OBSERVE("ekf_process_noise", "qx", *qx);
+    OBSERVE("ekf_process_noise", "qy", *qy);
+    OBSERVE("ekf_process_noise", "qt", *qt);
 }
 
 void ekf_predict(ekf_t *f, const odo_delta_t *d, int collision, pose_t *motion)
@@ -96,6 +103,11 @@ void ekf_predict(ekf_t *f, const odo_delta_t *d, int collision, pose_t *motion)
     ekf_jacobian(d, s, c, &a13, &a23);
     ekf_predict_state(&f->x, d, s, c, &motion->x_m, &motion->y_m);
     motion->theta = d->dtheta;
+    OBSERVE("ekf_predict", "s", s);
+    OBSERVE("ekf_predict", "c", c);
+    OBSERVE("ekf_predict", "a13", a13);
+    OBSERVE("ekf_predict", "a23", a23);
+    OBSERVE("ekf_predict", "motion.theta", motion->theta);
     cov_propagate(&f->p, a13, a23);
     f->stats.predictions++;
     if (collision) {
@@ -115,6 +127,8 @@ void ekf_predict(ekf_t *f, const odo_delta_t *d, int collision, pose_t *motion)
             f->stats.noise_flushes++;
         }
     }
+    OBSERVE("ekf_predict", "qx", qx);
+    OBSERVE("ekf_predict", "qt", qt);
     f->stats.clipped_cov += (uint32_t)cov_add_diag(&f->p, qx, qy, qt);
 }
 
@@ -140,6 +154,7 @@ static int axis_q(int axis)
 static int gated(int32_t nu, int q_nu, int32_t s_cov)
 {
     int64_t nu2 = fx_rescale64((int64_t)nu * nu, Q_COV - 2 * q_nu);
+    OBSERVE("gated", "nu2", nu2);
     return nu2 > (int64_t)K_GATE_SIGMA * K_GATE_SIGMA * s_cov;
 }
 
@@ -160,6 +175,11 @@ int ekf_correct_scalar(ekf_t *f, int axis, int32_t z, int32_t r)
     cov_column(&f->p, axis, col);
     /* (4.9) with H = e_axis: S = P_ii + R_i. */
     int32_t s_cov = col[axis] + r;
+    OBSERVE("ekf_correct_scalar", "nu", nu);
+    OBSERVE("ekf_correct_scalar", "s_cov", s_cov);
+    OBSERVE("ekf_correct_scalar", "col[0..2]", col[0]);
+    OBSERVE("ekf_correct_scalar", "col[0..2]", col[1]);
+    OBSERVE("ekf_correct_scalar", "col[0..2]", col[2]);
     if (gated(nu, q_nu, s_cov)) {
         f->stats.gated++;
         return EKF_REJECT_GATE;
@@ -197,6 +217,9 @@ int ekf_correct_pose(ekf_t *f, int sensor, const pose_t *z, const int32_t r_extr
     int32_t ry = gv ? K_R_GV_Y : K_R_LV_Y;
     int32_t rt = gv ? K_R_GV_THETA : K_R_LV_THETA;
     int mask = 0;
+    OBSERVE("ekf_correct_pose", "rx", rx);
+    OBSERVE("ekf_correct_pose", "ry", ry);
+    OBSERVE("ekf_correct_pose", "rt", rt);
     /* Table 10.1: H = I with diagonal R, applied as three scalar updates. */
     mask |= ekf_correct_scalar(f, 0, z->x_m, rx + r_extra[0]) == EKF_REJECT_GATE ? 1 : 0;
     mask |= ekf_correct_scalar(f, 1, z->y_m, ry + r_extra[1]) == EKF_REJECT_GATE ? 2 : 0;

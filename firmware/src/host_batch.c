@@ -30,6 +30,75 @@ void fw_batch_init(fw_t *fw, const pose_t *start, int32_t var_pos, int32_t var_t
     }
 }
 
+/* ---- probes of the observe build (observe.h) -------------------------------------------- */
+#include "observe.h"
+
+#if defined(IQP_OBSERVE)
+static iqp_site_t *observe_sites; /* every record that has seen a value, newest first */
+static int32_t observe_n_sites;
+
+void iqp_observe(iqp_site_t *site, int64_t value)
+{
+    if (!site->linked) {
+        site->linked = 1;
+        site->next = observe_sites;
+        observe_sites = site;
+        observe_n_sites++;
+    }
+    site->min = value < site->min ? value : site->min;
+    site->max = value > site->max ? value : site->max;
+    site->n++;
+}
+
+int32_t fw_observe_count(void)
+{
+    return observe_n_sites;
+}
+
+const char *fw_observe_get(int32_t i, int64_t *min, int64_t *max, uint64_t *n)
+{
+    iqp_site_t *s = observe_sites;
+    for (; s != 0 && i > 0; i--) {
+        s = s->next;
+    }
+    if (s == 0 || i < 0) {
+        return 0;
+    }
+    *min = s->min;
+    *max = s->max;
+    *n = s->n;
+    return s->name;
+}
+
+void fw_observe_reset(void)
+{
+    iqp_site_t *s;
+    for (s = observe_sites; s != 0; s = s->next) {
+        s->min = INT64_MAX;
+        s->max = INT64_MIN;
+        s->n = 0;
+    }
+}
+#else
+int32_t fw_observe_count(void)
+{
+    return 0;
+}
+
+const char *fw_observe_get(int32_t i, int64_t *min, int64_t *max, uint64_t *n)
+{
+    (void)i;
+    (void)min;
+    (void)max;
+    (void)n;
+    return 0;
+}
+
+void fw_observe_reset(void)
+{
+}
+#endif
+
 #else
 /* The target build has no use for these; ISO C wants a non-empty translation unit. */
 typedef int host_batch_unused_t;

@@ -3,6 +3,7 @@
 
 #include "IQmathLib.h"
 #include "fxp.h"
+#include "observe.h"
 
 void lat_init(lat_buf_t *b)
 {
@@ -67,6 +68,7 @@ static void motion_between(const lat_buf_t *b, uint16_t older, uint16_t newer, i
 void lat_motion(const lat_buf_t *b, uint16_t ticks, pose_t *m)
 {
     motion_between(b, ticks, 0, LAT_MOTION_MAX, LAT_TURN_MAX, m);
+    OBSERVE("lat_motion", "m.theta", m->theta);
 }
 
 /* ((a / 2)^2) in Q_COV for a displacement a in Q(q), |a| <= LAT_SPREAD_MAX.  Squared as
@@ -92,4 +94,9 @@ void lat_compensate(const lat_buf_t *b, uint16_t latency_ms, uint16_t jitter_ms,
     r_extra[0] = half_squared(spread.x_m, Q_POS);
     r_extra[1] = half_squared(spread.y_m, Q_POS);
     r_extra[2] = half_squared(spread.theta, Q_ANGLE);
+    OBSERVE("lat_compensate", "z_now.theta", z_now->theta);
+    OBSERVE("lat_compensate", "spread.theta", spread.theta);
+    OBSERVE("lat_compensate", "r_extra[0..1]", r_extra[0]);
+    OBSERVE("lat_compensate", "r_extra[0..1]", r_extra[1]);
+    OBSERVE("lat_compensate", "r_extra[2]", r_extra[2]);
 }

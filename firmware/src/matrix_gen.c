@@ -3,6 +3,7 @@
 
 #include "IQmathLib.h"
 #include "fxp.h"
+#include "observe.h"
 
 void mat3_mul(const int32_t a[3][3], const int32_t b[3][3], int32_t c[3][3], int shift)
 {
@@ -44,6 +45,16 @@ void cov_propagate(cov_t *p, int32_t a13, int32_t a23)
     const int32_t n2 = t02;
     const int32_t n3 = iq_narrow(fx_round_shift64(iq_scale_up64(t11, Q_TRIG) + (int64_t)t12 * a23, Q_TRIG));
     const int32_t n4 = t12;
+    OBSERVE("cov_propagate", "t00", t00);
+    OBSERVE("cov_propagate", "t01", t01);
+    OBSERVE("cov_propagate", "t02", t02);
+    OBSERVE("cov_propagate", "t11", t11);
+    OBSERVE("cov_propagate", "t12", t12);
+    OBSERVE("cov_propagate", "n0", n0);
+    OBSERVE("cov_propagate", "n1", n1);
+    OBSERVE("cov_propagate", "n2", n2);
+    OBSERVE("cov_propagate", "n3", n3);
+    OBSERVE("cov_propagate", "n4", n4);
     p->xx = n0;
     p->xy = n1;
     p->xt = n2;
@@ -60,21 +71,27 @@ int cov_update_x(cov_t *p, const int32_t k[3])
     int clipped = 0;
     int64_t v;
     v = (int64_t)p->xx - fx_round_shift64((int64_t)k[0] * r0, Q_GAIN);
+    OBSERVE("cov_update_x", "v", v);
     clipped += COV_DIAG_CLIPS(v);
     p->xx = cov_sat_diag(v);
     v = (int64_t)p->xy - fx_round_shift64((int64_t)k[0] * r1, Q_GAIN);
+    OBSERVE("cov_update_x", "v", v);
     clipped += COV_OFF_CLIPS(v);
     p->xy = cov_sat_off(v);
     v = (int64_t)p->xt - fx_round_shift64((int64_t)k[0] * r2, Q_GAIN);
+    OBSERVE("cov_update_x", "v", v);
     clipped += COV_OFF_CLIPS(v);
     p->xt = cov_sat_off(v);
     v = (int64_t)p->yy - fx_round_shift64((int64_t)k[1] * r1, Q_GAIN);
+    OBSERVE("cov_update_x", "v", v);
     clipped += COV_DIAG_CLIPS(v);
     p->yy = cov_sat_diag(v);
     v = (int64_t)p->yt - fx_round_shift64((int64_t)k[1] * r2, Q_GAIN);
+    OBSERVE("cov_update_x", "v", v);
     clipped += COV_OFF_CLIPS(v);
     p->yt = cov_sat_off(v);
     v = (int64_t)p->tt - fx_round_shift64((int64_t)k[2] * r2, Q_GAIN);
+    OBSERVE("cov_update_x", "v", v);
     clipped += COV_DIAG_CLIPS(v);
     p->tt = cov_sat_diag(v);
     return clipped;
@@ -89,21 +106,27 @@ int cov_update_y(cov_t *p, const int32_t k[3])
     int clipped = 0;
     int64_t v;
     v = (int64_t)p->xx - fx_round_shift64((int64_t)k[0] * r0, Q_GAIN);
+    OBSERVE("cov_update_y", "v", v);
     clipped += COV_DIAG_CLIPS(v);
     p->xx = cov_sat_diag(v);
     v = (int64_t)p->xy - fx_round_shift64((int64_t)k[0] * r1, Q_GAIN);
+    OBSERVE("cov_update_y", "v", v);
     clipped += COV_OFF_CLIPS(v);
     p->xy = cov_sat_off(v);
     v = (int64_t)p->xt - fx_round_shift64((int64_t)k[0] * r2, Q_GAIN);
+    OBSERVE("cov_update_y", "v", v);
     clipped += COV_OFF_CLIPS(v);
     p->xt = cov_sat_off(v);
     v = (int64_t)p->yy - fx_round_shift64((int64_t)k[1] * r1, Q_GAIN);
+    OBSERVE("cov_update_y", "v", v);
     clipped += COV_DIAG_CLIPS(v);
     p->yy = cov_sat_diag(v);
     v = (int64_t)p->yt - fx_round_shift64((int64_t)k[1] * r2, Q_GAIN);
+    OBSERVE("cov_update_y", "v", v);
     clipped += COV_OFF_CLIPS(v);
     p->yt = cov_sat_off(v);
     v = (int64_t)p->tt - fx_round_shift64((int64_t)k[2] * r2, Q_GAIN);
+    OBSERVE("cov_update_y", "v", v);
     clipped += COV_DIAG_CLIPS(v);
     p->tt = cov_sat_diag(v);
     return clipped;
@@ -118,21 +141,27 @@ int cov_update_theta(cov_t *p, const int32_t k[3])
     int clipped = 0;
     int64_t v;
     v = (int64_t)p->xx - fx_round_shift64((int64_t)k[0] * r0, Q_GAIN);
+    OBSERVE("cov_update_theta", "v", v);
     clipped += COV_DIAG_CLIPS(v);
     p->xx = cov_sat_diag(v);
     v = (int64_t)p->xy - fx_round_shift64((int64_t)k[0] * r1, Q_GAIN);
+    OBSERVE("cov_update_theta", "v", v);
     clipped += COV_OFF_CLIPS(v);
     p->xy = cov_sat_off(v);
     v = (int64_t)p->xt - fx_round_shift64((int64_t)k[0] * r2, Q_GAIN);
+    OBSERVE("cov_update_theta", "v", v);
     clipped += COV_OFF_CLIPS(v);
     p->xt = cov_sat_off(v);
     v = (int64_t)p->yy - fx_round_shift64((int64_t)k[1] * r1, Q_GAIN);
+    OBSERVE("cov_update_theta", "v", v);
     clipped += COV_DIAG_CLIPS(v);
     p->yy = cov_sat_diag(v);
     v = (int64_t)p->yt - fx_round_shift64((int64_t)k[1] * r2, Q_GAIN);
+    OBSERVE("cov_update_theta", "v", v);
     clipped += COV_OFF_CLIPS(v);
     p->yt = cov_sat_off(v);
     v = (int64_t)p->tt - fx_round_shift64((int64_t)k[2] * r2, Q_GAIN);
+    OBSERVE("cov_update_theta", "v", v);
     clipped += COV_DIAG_CLIPS(v);
     p->tt = cov_sat_diag(v);
     return clipped;

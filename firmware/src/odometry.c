@@ -3,6 +3,7 @@
 
 #include "IQmathLib.h"
 #include "fxp.h"
+#include "observe.h"
 
 void odo_enc_init(odo_enc_t *e)
 {
@@ -95,6 +96,9 @@ void odo_step_segment(int16_t dn_l, int16_t dn_r, odo_delta_t *out)
     common_part(dn_l, dn_r, out);
     /* (3.2): turn by dtheta, then drive d: forward d cos(dtheta), left d sin(dtheta). */
     angle_sincos(out->dtheta, &s, &c);
+    OBSERVE("odo_step_segment", "d", d);
+    OBSERVE("odo_step_segment", "s", s);
+    OBSERVE("odo_step_segment", "c", c);
     out->dy_m = fx_mul(d, Q_POS, c, Q_TRIG, Q_POS);
     out->dx_m = fx_mul(d, Q_POS, s, Q_TRIG, Q_POS);
 }

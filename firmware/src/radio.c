@@ -1,6 +1,8 @@
 /* radio.c - the radio receiver (7.2.5.1): Manchester decoding, framing, validation; see radio.h. */
 #include "radio.h"
 
+#include "observe.h"
+
 /* The number of packet bits each command uses (bits 0 .. used - 1; the rest is reserved). */
 static const uint8_t used_bits[RADIO_CMD_COUNT] = {
     8,  /* 0 stop */
@@ -153,6 +155,8 @@ int radio_parse(const uint8_t packet[RADIO_PACKET_BYTES], radio_cmd_t *cmd)
         if (!IN_RANGE(RADIO_SPEED_MM_S, c.left_mm_s) || !IN_RANGE(RADIO_SPEED_MM_S, c.right_mm_s)) {
             return RADIO_REASON_SPEED_RANGE;
         }
+        OBSERVE("radio_parse", "c.left_mm_s", c.left_mm_s);
+        OBSERVE("radio_parse", "c.right_mm_s", c.right_mm_s);
         break;
     case RADIO_CMD_GOTO:
         c.x_mm = field(packet, 8u, 16u);
@@ -165,6 +169,9 @@ int radio_parse(const uint8_t packet[RADIO_PACKET_BYTES], radio_cmd_t *cmd)
         if (!IN_RANGE(RADIO_THETA_DECIDEG, c.theta_decideg)) {
             return RADIO_REASON_ANGLE_RANGE;
         }
+        OBSERVE("radio_parse", "c.x_mm", c.x_mm);
+        OBSERVE("radio_parse", "c.y_mm", c.y_mm);
+        OBSERVE("radio_parse", "c.theta_decideg", c.theta_decideg);
         break;
     case RADIO_CMD_VISION_POSE:
         c.x_mm = field(packet, 8u, 14u);
@@ -176,6 +183,9 @@ int radio_parse(const uint8_t packet[RADIO_PACKET_BYTES], radio_cmd_t *cmd)
         if (!IN_RANGE(RADIO_THETA_DECIDEG, c.theta_decideg)) {
             return RADIO_REASON_ANGLE_RANGE;
         }
+        OBSERVE("radio_parse", "c.x_mm", c.x_mm);
+        OBSERVE("radio_parse", "c.y_mm", c.y_mm);
+        OBSERVE("radio_parse", "c.theta_decideg", c.theta_decideg);
         break;
     case RADIO_CMD_VISION_OBSTACLE:
         c.number = field(packet, 8u, 16u);
@@ -187,6 +197,9 @@ int radio_parse(const uint8_t packet[RADIO_PACKET_BYTES], radio_cmd_t *cmd)
         if (!IN_RANGE(RADIO_X_MM, c.x_mm) || !IN_RANGE(RADIO_Y_MM, c.y_mm)) {
             return RADIO_REASON_OFF_FIELD;
         }
+        OBSERVE("radio_parse", "c.number", c.number);
+        OBSERVE("radio_parse", "c.x_mm", c.x_mm);
+        OBSERVE("radio_parse", "c.y_mm", c.y_mm);
         break;
     case RADIO_CMD_SQUARE:
         c.avoid = (uint8_t)field(packet, 8u, 1u);

@@ -2,6 +2,7 @@
 #include "sensors.h"
 
 #include "fxp.h"
+#include "observe.h"
 
 int sensor_compass(uint16_t raw_decideg, angle_t *z)
 {
@@ -15,7 +16,9 @@ int sensor_compass(uint16_t raw_decideg, angle_t *z)
 int32_t sensor_mm_to_m(int32_t mm)
 {
     /* |mm| < 2^16 and K_M_PER_MM < 2^(Q_POS+15): the product is below 2^(Q_POS+31). */
-    return iq_narrow(fx_round_shift64((int64_t)mm * K_M_PER_MM, 24));
+    int32_t m = iq_narrow(fx_round_shift64((int64_t)mm * K_M_PER_MM, 24));
+    OBSERVE("sensor_mm_to_m", "m", m);
+    return m;
 }
 
 int sensor_pose(int32_t x_mm, int32_t y_mm, int32_t theta_decideg, pose_t *z)

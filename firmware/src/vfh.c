@@ -4,6 +4,7 @@
 
 #include "IQmathLib.h"
 #include "fxp.h"
+#include "observe.h"
 #include "vfh_table.h"
 
 #if VFH_TABLE_SECTORS != K_VFH_SECTORS
@@ -199,6 +200,10 @@ static int32_t goal_geometry(int32_t x_m, int32_t y_m, const vec2_t *goal, vfh_r
     int32_t gx = fx_clamp(goal->x_m, VFH_WALL_X_MIN, VFH_WALL_X_MAX);
     int32_t gy = fx_clamp(goal->y_m, VFH_WALL_Y_MIN, VFH_WALL_Y_MAX);
     int32_t dx = gx - x_m, dy = gy - y_m; /* both inside the pose rectangle: fit */
+    OBSERVE("goal_geometry", "gx", gx);
+    OBSERVE("goal_geometry", "gy", gy);
+    OBSERVE("goal_geometry", "dx", dx);
+    OBSERVE("goal_geometry", "dy", dy);
     out->goal_x_m = gx;
     out->goal_y_m = gy;
     /* The clamp never acts: both points lie in the pose rectangle, whose diagonal is the
@@ -403,6 +408,8 @@ static int32_t turn_radius_m(int32_t v_mps)
 {
     int64_t v2 = fx_round_shift64((int64_t)v_mps * v_mps, Q_SPEED);
     int64_t r = fx_round_shift64(v2 * K_VFH_INV_MU_G, Q_SPEED + 30 - Q_POS);
+    OBSERVE("turn_radius_m", "v2", v2);
+    OBSERVE("turn_radius_m", "r", r);
     return (int32_t)fx_clamp64(r, 0, VFH_TURN_RADIUS_MAX);
 }
 
@@ -537,6 +544,7 @@ void vfh_evaluate(int32_t x_m, int32_t y_m, int32_t heading_rad, int32_t v_mps,
     int32_t s, c;
     int64_t psi = wrap_fine(iq_scale_up64(heading_rad, Q_FINE - Q_ANGLE));
     int32_t bearing = goal_geometry(x_m, y_m, goal, out);
+    OBSERVE("vfh_evaluate", "heading_rad", heading_rad);
     int64_t beta = wrap_fine(bearing_fine(bearing));
     out->goal_bearing_rad = angle_out(beta);
     iq_sincos_q(bearing, Q_BEARING, Q_TRIG, &s, &c);

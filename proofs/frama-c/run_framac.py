@@ -58,11 +58,18 @@ INLINE_ANGLE = ["mod_turn", "wrap_signed", "iq_narrow", "fx_round_shift64", "iq_
 
 WP_ANGLE_FUNCTIONS = ["angle_normalize", "angle_add", "angle_diff", "rad_diff", "rad_normalize",
                       "angle_from_decideg", "angle_to_rad", "angle_sincos"]
-# The primitives the firmware calls, and every static helper they use (iqmath.c).
-WP_IQ_FUNCTIONS = ["iq_div", "iq_sqrt", "iq_mag", "iq_sincos_q", "iq_atan2",
-                   "round_shift", "mul_q63", "isqrt_rounded", "q63_to_iq", "phase_of_radians",
-                   "sin_kernel", "cos_kernel", "sin_of_phase", "cos_of_phase",
-                   "atan_phase_of_ratio", "atan2_phase_mag"]
+# The primitives the firmware calls, and every static helper they use (iqmath.c), in four
+# analyses (WP proves each function against its callees' contracts, so a partition proves
+# the same as one analysis; it keeps each analysis under make prove's per-proof target).
+# Measured cold on the 2-core machine: q63_to_iq alone 80 s (its goals need WP's range and
+# bit-shift tactics over q = 1..30), round_shift 33 s, the rest 1-8 s per function.
+WP_IQ_GROUPS = {
+    "wp-iqmath-div": ["iq_div", "iq_sqrt", "iq_mag", "round_shift", "mul_q63", "isqrt_rounded"],
+    "wp-iqmath-q63": ["q63_to_iq"],
+    "wp-iqmath-sin": ["iq_sincos_q", "phase_of_radians", "sin_kernel", "cos_kernel", "sin_of_phase",
+                      "cos_of_phase"],
+    "wp-iqmath-atan": ["iq_atan2", "atan_phase_of_ratio", "atan2_phase_mag"],
+}
 
 # Eva: precision settings that reach 0 alarms on the tick (README.md explains each).
 EVA_COMMON = ["-eva-precision", "2", "-eva-split-return", "auto", "-eva-auto-loop-unroll", "64"]
@@ -83,8 +90,8 @@ def analyses() -> dict[str, dict[str, Any]]:
                       "inline": [], "lemmas_only": True},
         "wp-angle": {"kind": "wp", "files": [SRC / "angle.c", HERE / "wp_lemmas.c"],
                      "functions": WP_ANGLE_FUNCTIONS, "inline": INLINE_ANGLE},
-        "wp-iqmath": {"kind": "wp", "files": ["acsl:src/iqmath.c", HERE / "wp_lemmas.c"],
-                      "functions": WP_IQ_FUNCTIONS, "inline": INLINE_IQ},
+        **{name: {"kind": "wp", "files": ["acsl:src/iqmath.c", HERE / "wp_lemmas.c"],
+                  "functions": fs, "inline": INLINE_IQ} for name, fs in WP_IQ_GROUPS.items()},
         "eva-latency": {"kind": "eva", "main": "main",
                         "files": [HERE / "eva_latency.c", SRC / "latency.c", SRC / "angle.c",
                                   "acsl:src/iqmath.c"],

@@ -27,9 +27,9 @@ UNPROVEN = {
     "iq_atan2_pu": "TI API (_IQNatan2PU); not called by the firmware",
     "mat3_mul": "dense product for the benchmarks; the EKF uses cov_propagate",
     "mat3_mul_abt": "dense product for the benchmarks; the EKF uses cov_propagate",
-    "round_shift": "static helper of iqmath.c: contract proved by WP (frama-c/wp-iqmath); "
+    "round_shift": "static helper of iqmath.c: contract proved by WP (frama-c/wp-iqmath-div); "
                    "every CBMC proof of its callers inlines it",
-    "q63_to_iq": "static helper of iqmath.c: contract proved by WP (frama-c/wp-iqmath); "
+    "q63_to_iq": "static helper of iqmath.c: contract proved by WP (frama-c/wp-iqmath-q63); "
                  "every CBMC proof of its callers inlines it",
 }
 

@@ -37,7 +37,7 @@ UMBRELLA = "firmware.h"
 # public interface, nor of the target build): the fuzzer's batched entry points.
 HOST_HEADERS = tuple(h for h in ("host_batch.h",) if (FW_INC / h).exists())
 FAKE_LIBC = Path(__file__).resolve().parent / "fake_libc"
-VARIANTS = ("host", "checked", "san")
+VARIANTS = ("host", "checked", "san", "observe")
 
 # Types cffi knows natively; pycparser only needs their names.
 _NATIVE_TYPES = ("int8_t", "int16_t", "int32_t", "int64_t", "uint8_t", "uint16_t", "uint32_t",
