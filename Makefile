@@ -59,5 +59,5 @@ distclean: clean ## also remove the installed tools and the Python environment
 PROVE_JOBS ?= $(shell nproc)
 prove: $(SETUP_STAMP) $(CFG_HDR) ## CBMC (LP64 and LP32) and Frama-C proofs of this configuration
 	@$(PY) proofs/tools/prove.py --jobs $(PROVE_JOBS) $(if $(ONLY),--only '$(ONLY)') \
-	  $(foreach v,$(Q_VARS) ANGLE_UNIT ODO_MODEL ODO_PARAMS,$(if $($(v)),$(v)=$($(v))))
+	  $(CFG_PAIRS)
 .PHONY: prove

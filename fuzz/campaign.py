@@ -3,6 +3,7 @@ simulator (fuzz/sim.py) over many worlds at once, checked tick by tick against t
 (fuzz/diff.py).  docs/fuzz.md describes the profiles, budgets and output files.
 
     python -m fuzz.campaign --time 600 --jobs 2 --seed 0      # make fuzz FUZZ_TIME=600 JOBS=2
+    python -m fuzz.campaign --time 60 Q_COV=26                # make fuzz FUZZ_TIME=60 Q_COV=26
 
 A scenario is a small dataclass (kind, seed, sizes, sensor settings); the simulator turns it
 into B worlds deterministically, so a scenario is its own reproduction.  A failing world is
@@ -450,15 +451,15 @@ def _merge_vfh_cross(acc: dict[str, float], new: dict[str, float]) -> None:
             acc[k] = max(acc.get(k, 0.0), v)
 
 
-def _worker(args: tuple[int, float, int, int, str | None]) -> Stats:
-    job, seconds, seed, worlds, db = args
+def _worker(args: tuple[int, float, int, int, str | None, tuple[str, ...]]) -> Stats:
+    job, seconds, seed, worlds, db, pairs = args
     from hypothesis import HealthCheck, Phase, given, settings, target
     from hypothesis import seed as hseed
     from hypothesis.database import DirectoryBasedExampleDatabase
 
-    fw = load([], variant=OBSERVE_VARIANT)  # the firmware of the host build, with its probes
+    fw = load(list(pairs), variant=OBSERVE_VARIANT)  # the firmware of the host build, with its probes
     fw.lib.fw_observe_reset()
-    p = params((), quantized=True)
+    p = params(pairs, quantized=True)
     stats = Stats()
     t_end = time.monotonic() + seconds
     last_print = [0.0]
@@ -560,13 +561,15 @@ def main(argv: list[str]) -> int:
     ap.add_argument("--seed", type=int, default=0, help="SEED")
     ap.add_argument("--worlds", type=int, default=512, help="worlds per example")
     ap.add_argument("--db", default=str(DB_DIR), help="hypothesis example database ('' for none)")
+    ap.add_argument("pairs", nargs="*", help="KEY=VALUE configuration (as for make; default configuration if none)")
     ns = ap.parse_args(argv)
     REPORT_DIR.mkdir(parents=True, exist_ok=True)
-    fw = load([])
-    p = params((), quantized=True)
+    pairs = tuple(x for x in ns.pairs if "=" in x and x.split("=", 1)[1])
+    fw = load(list(pairs))
+    p = params(pairs, quantized=True)
     t0 = time.perf_counter()
     with mp.get_context("fork").Pool(ns.jobs) as pool:
-        parts = pool.map(_worker, [(j, ns.time, ns.seed, ns.worlds, ns.db or None) for j in range(ns.jobs)])
+        parts = pool.map(_worker, [(j, ns.time, ns.seed, ns.worlds, ns.db or None, pairs) for j in range(ns.jobs)])
     wall = time.perf_counter() - t0
     st = Stats()
     for s in parts:

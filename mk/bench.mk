@@ -47,7 +47,7 @@ ifeq ($(BENCH_PROVE),1)
 endif
 	@echo "bench: fuzz throughput (fuzz/sim.py + fuzz/diff.py)"
 	@$(PY) $(TOP)/bench/fuzz_bench.py --json $(BENCH_DIR)/fuzz.json \
-	  $(foreach v,$(Q_VARS) ANGLE_UNIT ODO_MODEL ODO_PARAMS,$(if $($(v)),$(v)=$($(v)))) >/dev/null
+	  $(CFG_PAIRS) >/dev/null
 	@$(PY) $(TOP)/bench/bench.py --host-bin $(BENCH_DIR)/bench_host --m0-elf $(BENCH_DIR)/bench_m0.elf \
 	  --target-json $(TOP)/reports/target/$(CFG_NAME).json --prove-summary $(TOP)/reports/prove/summary.json \
 	  $(BENCH_PROVE_ARGS) --fuzz-json $(BENCH_DIR)/fuzz.json --config $(CFG_NAME) --repeat $(BENCH_REPEAT) \

@@ -12,6 +12,8 @@ CC := gcc
 endif
 
 Q_VARS := GLOBAL_Q Q_POS Q_ANGLE Q_COV Q_GAIN Q_TRIG Q_SPEED
+# the configuration as KEY=VALUE words, for the Python tools (prove.py, the fuzzer, the report, ...)
+CFG_PAIRS = $(strip $(foreach v,$(Q_VARS) ANGLE_UNIT ODO_MODEL ODO_PARAMS,$(if $($(v)),$(v)=$($(v)))))
 CFG_FLAGS := $(foreach v,$(Q_VARS),$(if $($(v)),-D$(v)=$($(v))))
 ifneq ($(ANGLE_UNIT),)
   ifeq ($(ANGLE_UNIT),deg)

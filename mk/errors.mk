@@ -7,7 +7,7 @@
 #
 # Deterministic (hypothesis derandomize), under nice -n 15; about 2 minutes on 2 cores.
 ERRORS_SCALE ?= 1
-ERRORS_PAIRS = $(strip $(foreach v,$(Q_VARS) ANGLE_UNIT ODO_MODEL ODO_PARAMS,$(if $($(v)),$(v)=$($(v)))))
+ERRORS_PAIRS = $(CFG_PAIRS)
 
 errors: $(SETUP_STAMP) build binding ## error table firmware vs reference: docs/errors.md (ERRORS_SCALE=1)
 	@nice -n 15 $(PY) tools/errors.py --scale $(ERRORS_SCALE) $(ERRORS_PAIRS) \

@@ -12,7 +12,7 @@ SEED ?= 0
 FUZZ_WORLDS ?= 512
 
 fuzz: $(SETUP_STAMP) build binding ## differential fuzzing vs the mpmath reference (FUZZ_TIME=600 s, JOBS=, SEED=)
-	@$(PY) -m fuzz.campaign --time $(FUZZ_TIME) --jobs $(JOBS) --seed $(SEED) --worlds $(FUZZ_WORLDS)
+	@$(PY) -m fuzz.campaign --time $(FUZZ_TIME) --jobs $(JOBS) --seed $(SEED) --worlds $(FUZZ_WORLDS) $(CFG_PAIRS)
 .PHONY: fuzz
 
 # The figures of docs/fuzz.md (Fig. 10.1-10.4 and 11.3/11.4 analogues), committed under docs/img/.

@@ -243,7 +243,37 @@ def derive_all(p: Params) -> dict[str, tuple[Interval, str]]:
     rr = iv.mpf([0, vmax]) ** 2 * iv.mpf(p.v("vfh_inv_mu_g"))
     put("vfh_turn_radius", (rr.a, rr.b), "(2.17) r = v^2/(mu g)")
     put("innov_angle_rad", (-mpmath.pi, mpmath.pi), "reference/backend.wrap into [-pi, pi)")
+    _intermediates(p, out, put, dmax)
     return out
+
+
+def _intermediates(p: Params, out: dict[str, tuple[Interval, str]], put: Callable[..., None], dmax: Any) -> None:
+    """The intermediates without a range of their own (report/quantities.EVA_OF with no
+    range), under their function.variable names: interval formulas of the equation each one
+    computes, over the ranges derived above (or the input contracts)."""
+    I = lambda name: iv.mpf([out[name][0][0], out[name][0][1]])  # noqa: E731
+    R = lambda name: iv.mpf(list(p.rng(name)))  # noqa: E731
+    ds = I("noise_ds")
+    put("ekf_process_noise.vx", [iv.mpf(p.v("c_x")) * ds], "(10.12) v_x = c_x Delta s over noise_ds")
+    put("ekf_process_noise.vt", [iv.mpf(p.v("c_theta")) * ds], "(10.12) v_theta = c_theta Delta s over noise_ds")
+    # the diagonal plus the process noise, or plus P_MAX in the collision branch (10.19)
+    q = iv.mpf([0, max(out["noise_q"][0][1], p.v("p_max"))])
+    how = "P_ii + q over cov_diag and noise_q (P_MAX after a collision, 10.19), before saturation"
+    put("cov_add_diag.x", [R("cov_diag") + q], how)
+    put("cov_add_diag.t", [R("cov_diag") + q], how)
+    pe = iv.mpf([min(R("cov_off").a, R("cov_diag").a), max(R("cov_off").b, R("cov_diag").b)])
+    how = "(4.11) P_ij - K_i P_aj over the P contracts and the derived gain, before saturation"
+    put("cov_update_x.v", [pe - I("gain") * pe], how)
+    put("cov_update_theta.v", [pe - I("gain") * pe], how)
+    nu = max(abs(out[k][0][j]) for k in ("innov_pos", "innov_angle") for j in (0, 1))
+    put("gated.nu2", [iv.mpf([0, nu]) ** 2], "nu^2 over innov_pos and innov_angle (the gate, 4.9)")
+    put("goal_geometry.dx", [R("vfh_wall_x") - R("pose_x")], "goal (in the wall box) minus the pose")
+    put("goal_geometry.dy", [R("vfh_wall_y") - R("pose_y")], "goal (in the wall box) minus the pose")
+    v = I("robot_speed")
+    put("turn_radius_m.v2", [iv.mpf([0, max(abs(v.a), abs(v.b))]) ** 2], "(2.17) v^2 over robot_speed")
+    vmax = p.v("v_wheel_max")
+    put("drive_delta_angle.half", (-vmax, vmax), "the half difference, clamped to v_max (7.2.8)")
+    put("drive_speed_law.v2", [2 * iv.mpf(p.v("a_max")) * iv.mpf([0, dmax.b])], "(11.3) 2 a s over plan_dist")
 
 
 def _sq_half(x: Array) -> list[Any]:

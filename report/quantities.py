@@ -133,7 +133,7 @@ EVA_OF: dict[tuple[str, str], E] = {
     ("turn_radius_m", "r"): ("vfh_turn_radius", "POS", "m", 31, "vfh.turn_radius_m"),
     ("turn_radius_m", "v2"): (None, "SPEED", "m^2/s^2", 31, None),
     ("plan", "p.goal_dist_m"): ("plan_dist", "POS", "m", 31, "plan.goal_dist_m"),
-    ("drive_delta_angle", "tl"): (None, "SPEED", "m/s", 31, "target_l_mps"),
+    ("tick", "tl"): ("wheel_speed", "SPEED", "m/s", 31, "target_l_mps"),  # control.c: either drive mode
     ("drive_delta_angle", "half"): (None, "SPEED", "m/s", 31, None),
     ("drive_speed_law", "v2"): (None, "SPEED", "m^2/s^2", 31, None),
 }
@@ -171,6 +171,9 @@ ERR_OF: dict[str, list[str]] = {
     "meas_x": ["fix.gv.x", "fix.lv.x"], "meas_y": ["fix.gv.y", "fix.lv.y"],
     "lat_r_extra": ["fix.gv.r_extra", "fix.lv.r_extra"],
     "plan_dist": ["plan.goal_dist"], "innov_angle_rad": ["plan.goal_bearing"],
+    "robot_speed": ["plan.speed"],
+    # the planner's heading is the EKF's, compared exactly (0: equal, 1: differs) in the rad build
+    "vfh_heading": ["plan.heading"],
     "wheel_speed": ["drive.target_l", "drive.target_r", "out.vl", "out.vr"],
     "radio_speed_mm_s": ["radio.outcome"], "radio_x_mm": ["radio.outcome"], "radio_y_mm": ["radio.outcome"],
     "radio_theta_decideg": ["radio.outcome"], "radio_obstacle": ["radio.outcome"],
@@ -378,7 +381,8 @@ def _entry(ctx: Context, *, kind: str, name: str, function: str, variable: str, 
         d["contract_source"] = f"no range contract: the int{word + 1}_t word at {d['q']}"
     d["contract_min"], d["contract_max"] = ctx.to_phys(ci[0], q_spec, range_name), ctx.to_phys(ci[1], q_spec, range_name)
     # derived (mpmath.iv from the input contracts)
-    der = ctx.derived.get(range_name) if range_name else None
+    # an intermediate without a range of its own has its interval under its own name
+    der = ctx.derived.get(range_name) if range_name else ctx.derived.get(name)
     if der:
         (lo, hi), how = der
         d["derived_min"], d["derived_max"], d["derived_source"] = float(lo), float(hi), how

@@ -110,3 +110,29 @@ def test_a_value_beyond_its_contract_is_reported(observed, fw):
     seeded = dict(sites, **{"ekf_predict.a13": (lo, fw.cfg["ints"]["JACOBIAN_MAX"] + 1, n)})
     _, bad = outside_contracts(seeded, fw)
     assert len(bad) == 1 and bad[0].startswith("ekf_predict.a13"), bad
+
+
+def test_derived_intervals_of_the_intermediates_hold_what_the_firmware_computed(observed, fw):
+    """report/derive.py's interval of each intermediate without a range of its own (derived
+    from the input contracts by the equation it computes) contains every value the firmware
+    computed there: two independent sources agree.  Slack: one LSB of the firmware's
+    rounding."""
+    from iqp import config
+    from reference.params import from_cfg
+    from report.derive import derive_all
+
+    _, sites = observed
+    cfg = config.parse_q_overrides([f"{k}={v}" for k, v in fw.cfg["q"].items()] +
+                                   (["ANGLE_UNIT=deg"] if fw.cfg["angle_deg"] else []))
+    derived = derive_all(from_cfg(cfg, quantized=False))
+    checked = 0
+    for (func, var), (name, q_spec, *_rest) in quantities.EVA_OF.items():
+        key = f"{func}.{var}"
+        if name is not None or key not in derived or key not in sites:
+            continue
+        (lo, hi), _how = derived[key]
+        scale = 2.0 ** -cfg.bits(q_spec)
+        vlo, vhi = sites[key][0] * scale, sites[key][1] * scale
+        assert float(lo) - scale <= vlo and vhi <= float(hi) + scale, (key, (vlo, vhi), (float(lo), float(hi)))
+        checked += 1
+    assert checked >= 10, checked
