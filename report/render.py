@@ -53,6 +53,10 @@ def markdown(doc: dict[str, Any], limit: int = 12) -> str:
         lines += ["", "### What-if sweep", "", sweep_table_md(doc["sweep"])]
         for cls, rec in doc["sweep"].get("recommendation", {}).items():
             lines.append(f"- {cls}: **{rec['value']}** — {rec['why']}")
+    unfilled = doc.get("completeness", {}).get("unfilled", {})
+    if unfilled:
+        lines += ["", "Not filled (each row's `*_source` says why): " + "; ".join(
+            f"{f} for {len(ns)} of {len(doc['quantities'])}" for f, ns in unfilled.items())]
     lines += ["", "Full report: `reports/overflow.html`, data: `reports/overflow.json` (docs/report.md)."]
     return "\n".join(lines) + "\n"
 

@@ -111,6 +111,22 @@ def test_wp_catches_a_seeded_bug(cfg_inc: Path, tmp_path: Path) -> None:
     assert "Failed" in r.stdout or "Timeout" in r.stdout or "Unknown" in r.stdout
 
 
+def test_stamp_ignores_output_paths_and_prover_processes() -> None:
+    """An analysis reruns when an option that decides its result changes, not when only the
+    number of WP prover processes or an output path does (make test runs WP with -wp-par 2
+    between make prove runs that use 1)."""
+    sys.path.insert(0, str(TOP / "proofs" / "frama-c"))
+    import run_framac
+
+    out = OUT / "wp-x"
+    base = ["frama-c", "a.c", "-wp", "-wp-timeout", "2", "-wp-session", str(out / "session")]
+    one = run_framac.stamp_options(base + ["-wp-par", "1"], OUT)
+    assert one == run_framac.stamp_options(base + ["-wp-par", "2"], OUT)
+    assert one == ["frama-c", "a.c", "-wp", "-wp-timeout", "2", "-wp-session"]
+    assert one != run_framac.stamp_options(["frama-c", "a.c", "-wp", "-wp-timeout", "3", "-wp-session",
+                                            str(out / "session"), "-wp-par", "1"], OUT)
+
+
 @pytest.mark.slow
 def test_run_framac_writes_results() -> None:
     """run_framac.py runs every analysis (or reuses their stamps) and writes results.json in

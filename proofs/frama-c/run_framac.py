@@ -649,6 +649,22 @@ def finish_eva(name: str, a: dict[str, Any], adir: Path, rc: int, secs: float, t
 
 # ---- driver ------------------------------------------------------------------------------
 
+def stamp_options(cmd: list[str], out: Path) -> list[str]:
+    """The options that decide an analysis' result: not its output paths, and not the number
+    of prover processes (-wp-par: make prove runs WP with one, make test with two), so that a
+    make test between two make prove runs does not make the second one redo WP."""
+    keep: list[str] = []
+    skip = False
+    for c in cmd:
+        if skip:
+            skip = False
+        elif c == "-wp-par":
+            skip = True
+        elif not c.startswith(str(out)):
+            keep.append(c)
+    return keep
+
+
 def run_analysis(ctx: Ctx, name: str, a: dict[str, Any], force: bool) -> dict[str, Any]:
     adir = ctx.out / name
     adir.mkdir(parents=True, exist_ok=True)
@@ -658,7 +674,7 @@ def run_analysis(ctx: Ctx, name: str, a: dict[str, Any], force: bool) -> dict[st
         write_atoms(atoms, adir / "fw_ok_atoms.h")
     cmd = wp_command(ctx, a, adir) if a["kind"] == "wp" else eva_command(ctx, a, adir)
     files = [ctx.path(f) for f in a["files"]] + ([adir / "fw_ok_atoms.h"] if atoms else [])
-    stamp = ctx.inputs_hash(files, [c for c in cmd if not c.startswith(str(ctx.out))])
+    stamp = ctx.inputs_hash(files, stamp_options(cmd, ctx.out))
     stamp_file, res_file = adir / "stamp", adir / "result.json"
     if not force and stamp_file.exists() and res_file.exists() and stamp_file.read_text() == stamp:
         res = json.loads(res_file.read_text())
