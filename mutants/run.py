@@ -92,6 +92,9 @@ class Mutant:
     description: str
     expect_killer: str = ""
     equivalent: str = ""
+    # further configurations (KEY=VALUE words, e.g. "Q_COV=28") in which the mutated function's
+    # proofs also run: a Q-format hazard that only bites where a format has no headroom left
+    configs: list[str] = dataclasses.field(default_factory=list)
 
     def key(self, tree: str) -> str:
         blob = json.dumps([RUNNER_VERSION, tree, self.file, self.find, self.replace])
@@ -314,7 +317,7 @@ _PROOF_SNIPPET = (
     "sys.path.insert(0, 'proofs/tools')\n"
     "import prove\n"
     "prove.TIMEOUT_OVERRIDE.append('COVER=none')\n"
-    "r = prove.run_proof(Path(sys.argv[1]).resolve(), sys.argv[2], [])\n"
+    "r = prove.run_proof(Path(sys.argv[1]).resolve(), sys.argv[2], sys.argv[3:])\n"
     "ce = (r.get('counterexamples') or [{}])[0]\n"
     "print('@@RESULT@@' + json.dumps({'status': r.get('status'), 'seconds': r.get('seconds'),\n"
     "      'property': ce.get('description'), 'file': ce.get('file'), 'line': ce.get('line'),\n"
@@ -322,12 +325,17 @@ _PROOF_SNIPPET = (
 )
 
 
-def run_proof(root: Path, proof: str, model: str) -> dict[str, Any]:
-    rc, out = sh([PY, "-c", _PROOF_SNIPPET, f"proofs/{proof}", model], root, timeout=1800)
+def run_proof(root: Path, proof: str, model: str, pairs: tuple[str, ...] = ()) -> dict[str, Any]:
+    rc, out = sh([PY, "-c", _PROOF_SNIPPET, f"proofs/{proof}", model, *pairs], root, timeout=1800)
     for line in out.splitlines():
         if line.startswith("@@RESULT@@"):
             return json.loads(line[len("@@RESULT@@"):])
     return {"status": "error", "notes": [out[-600:]]}
+
+
+def proof_name(proof: str, model: str, pairs: tuple[str, ...]) -> str:
+    """group/proof[model], with the configuration when it is not the default one."""
+    return f"{proof}[{model}]" + (f"{{{' '.join(pairs)}}}" if pairs else "")
 
 
 def print_cfg_dir(root: Path) -> Path:
@@ -403,11 +411,11 @@ class Baseline:
                     print(f"mutants: {node} fails on the original too: not used as a killer", flush=True)
             return tests[node] == "pass"
 
-    def proof_ok(self, proof: str, model: str) -> tuple[bool, str]:
-        key = f"{proof}[{model}]"
+    def proof_ok(self, proof: str, model: str, pairs: tuple[str, ...] = ()) -> tuple[bool, str]:
+        key = proof_name(proof, model, pairs)
         with self.lock:
             if key not in self.data.setdefault("proofs", {}):
-                r = run_proof(self.root(), proof, model)
+                r = run_proof(self.root(), proof, model, pairs)
                 self.data["proofs"][key] = r.get("status")
                 self.save()
             st = self.data["proofs"][key]
@@ -502,11 +510,12 @@ def run_mutant(m: Mutant, base: Baseline, work_root: Path, fuzz_time: float, log
         proofs, skipped = relevant_proofs(root, m, func)
         res["proofs_skipped"] = skipped
         inconclusive: list[str] = []
-        for proof, model, _ in proofs:
+        for proof, model, pairs in [(pr, mo, ()) for pr, mo, _ in proofs] + \
+                [(pr, mo, tuple(c.split())) for c in m.configs for pr, mo, _ in proofs]:
             t = time.monotonic()
-            r = run_proof(root, proof, model)
+            r = run_proof(root, proof, model, pairs)
             st = r.get("status")
-            name = f"proof:{proof}[{model}]"
+            name = "proof:" + proof_name(proof, model, pairs)
             if st == "proved":
                 stage(name, "pass", t)
                 continue
@@ -514,7 +523,7 @@ def run_mutant(m: Mutant, base: Baseline, work_root: Path, fuzz_time: float, log
                 stage(name, "inconclusive", t, "timeout")
                 inconclusive.append(name)
                 continue
-            ok, bst = base.proof_ok(proof, model)
+            ok, bst = base.proof_ok(proof, model, pairs)
             detail = f"{st}: {r.get('property')} at {Path(str(r.get('file'))).name}:{r.get('line')} " \
                      f"({r.get('function')})" if r.get("property") else f"{st}: {' '.join(r.get('notes', []))[:300]}"
             if not ok:

@@ -408,6 +408,21 @@ def test_relocalisation_after_gated_run(fw):
     assert abs(f.x.x_m - (2 << F.p)) < 0.01 * 2 ** F.p
 
 
+def test_partly_gated_fixes_do_not_relocalise(fw):
+    """Only a run of fixes gated in all three components means the filter has lost the robot:
+    a run as long in which the heading alone is gated (x and y accepted) leaves P's confidence
+    and the run counter as they are (mutant ekf_relocalise_any_gate)."""
+    F = Fmt(fw)
+    small = 1 << 8
+    f = c_state(fw, 1 << F.p, 1 << F.p, 0, {"xx": small, "xy": 0, "xt": 0, "yy": small, "yt": 0, "tt": small})
+    z = fw.ffi.new("pose_t *", {"x_m": 1 << F.p, "y_m": 1 << F.p, "theta": fw.k("angle_half")})
+    r0 = fw.ffi.new("int32_t[3]", [0, 0, 0])
+    for _ in range(2 * fw.k("gate_reset_count")):
+        assert fw.lib.ekf_correct_pose(f, fw.lib.EKF_SENSOR_GLOBAL_VISION, z, r0) == 4
+        assert f.gv_gated_run == 0
+    assert f.stats.relocalisations == 0 and f.p.tt == small and f.p.xx <= small
+
+
 def test_sequential_scalar_updates_equal_joint_update(pq):
     """Table 10.1 with H = I and diagonal R: three scalar updates (the firmware's order) give
     the joint K = P (P + R)^-1 update exactly (reference, 50 digits, no gate active)."""

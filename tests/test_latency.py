@@ -87,3 +87,19 @@ def test_motion_before_startup_is_unknown(fw):
     assert (m.x_m, m.y_m, m.theta) == (10000, -50, 30)
     fw.lib.lat_motion(b, 4, m)
     assert (m.x_m, m.y_m, m.theta) == (4000, -20, 12)
+
+
+def test_a_latency_beyond_a_full_buffer_is_clipped_to_its_oldest_entry(fw):
+    """Once the buffer is full, a look-back of lat_buf_len ticks or more returns the motion
+    since the oldest entry it holds (lat_buf_len - 1 pushed motions), not the newest entry:
+    the clipping of back() (latency.c) at and beyond its edge, exactly at the index where an
+    off-by-one would wrap round to the newest entry (mutant lat_back_off_by_one)."""
+    b = fresh(fw)
+    n = fw.k("lat_buf_len")
+    motion = fw.ffi.new("pose_t *", {"x_m": 1000, "y_m": -5, "theta": 3})
+    for _ in range(n + 7):
+        fw.lib.lat_push(b, motion)
+    m = fw.ffi.new("pose_t *")
+    for ticks in (n - 1, n, n + 1, 2 * n):
+        fw.lib.lat_motion(b, ticks, m)
+        assert (m.x_m, m.y_m, m.theta) == (1000 * (n - 1), -5 * (n - 1), 3 * (n - 1)), ticks

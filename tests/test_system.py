@@ -55,6 +55,19 @@ def dead_reckoning_budget(fw, tr) -> tuple[float, float]:
     return e_pos, e_th
 
 
+def odometry_error_bound(fw, pq, tr) -> float:
+    """The odometry model's own error against the truth after the traced ticks (m).  Encoder
+    quantization leaves a heading error below (1/ppm_l + 1/ppm_r)/a at any time, which the
+    distance d turns into position error; the turn-first step (3.2) misplaces each tick by
+    <= |d dtheta|/2.  A cumulative sum: it bounds every earlier tick too."""
+    lp, la = 2.0 ** -fw.bits("POS"), 2.0 ** -fw.bits("ANGLE")
+    ppm = 1000 * float(pq.v("ppmm_left_cal"))
+    a = float(pq.v("wheel_base_cal"))
+    d = np.hypot(tr["motion"]["x_m"][:, 0], tr["motion"]["y_m"][:, 0]) * lp
+    dth = np.abs(tr["odo"]["dtheta"][:, 0]) * la
+    return float(np.sum(d * dth) / 2 + np.sum(d) * 2.2 / (ppm * a) + 2 / ppm)
+
+
 @pytest.mark.parametrize("cw", [False, True], ids=["ccw", "cw"])
 def test_umbmark_square_calibrated(fw, pq, cw):
     rec, done, start = umbmark(fw, pq, cw)
@@ -87,11 +100,7 @@ def test_umbmark_square_calibrated(fw, pq, cw):
     # (2) against the truth: the odometry model's own error.  Encoder quantization leaves a
     # heading error below (1/ppm_l + 1/ppm_r)/a at any time, which the distance d turns into
     # position error; the turn-first step (3.2) misplaces each tick by <= |d dtheta|/2.
-    ppm = 1000 * float(pq.v("ppmm_left_cal"))
-    a = float(pq.v("wheel_base_cal"))
-    d = np.hypot(tr["motion"]["x_m"][:, 0], tr["motion"]["y_m"][:, 0]) * lp
-    dth = np.abs(tr["odo"]["dtheta"][:, 0]) * la
-    model = float(np.sum(d * dth) / 2 + np.sum(d) * 2.2 / (ppm * a) + 2 / ppm)
+    model = odometry_error_bound(fw, pq, tr)
     err_true = math.hypot(fwx - true[0], fwy - true[1])
     print(f"UMBmark {'cw' if cw else 'ccw'}: odometry error against the truth "
           f"{err_true * 1e3:.2f} mm (model bound {(model + e_pos) * 1e3:.2f} mm)")
@@ -131,3 +140,52 @@ def test_ekf_square_drive_with_vision_agrees_with_reference(fw, pq):
     ex = tr["x"]["x_m"][-1] * lp - rec.true_pose[-1, 0, 0]
     sx = math.sqrt(tr["p"]["xx"][-1] * lc)
     assert abs(ex) < 4 * sx + 0.005
+
+
+def test_square_command_turns_left_from_any_heading(fw, pq):
+    """Command 8 (7.2.5.1) from a start heading of 20 deg: the robot's true path passes the
+    corners start + L u0, start + L (u0 + u1), start + L u1 in this order, u0 the start
+    heading and u1 = u0 turned by +90 deg.  Tolerance: the radius in which a corner counts as
+    reached (goal_capture, 11.2) plus the odometry's error bound against the truth (no vision
+    here).  A start heading of 0 (the UMBmark runs) cannot tell u1 = (-s, c) from a mirrored
+    (s, c): this one can (mutant bhv_square_turn_dir)."""
+    th0 = math.radians(20)
+    start = np.array([[0.8, 0.3, th0]])
+    sim = Sim(fw, pq, SimConfig(accel=False), start, seed=3)
+    sim.send(8, avoid=0)
+    rec = sim.run(9000)  # one loop takes about 8000 ticks
+    L = float(pq.v("square_edge"))
+    u0 = np.array([math.cos(th0), math.sin(th0)])
+    u1 = np.array([-math.sin(th0), math.cos(th0)])
+    corners = [start[0, :2] + L * u0, start[0, :2] + L * (u0 + u1), start[0, :2] + L * u1]
+    path = rec.true_pose[:, 0, :2]
+    k0 = 0
+    for c in corners:
+        d = np.hypot(path[k0:, 0] - c[0], path[k0:, 1] - c[1])
+        k = int(np.argmin(d))
+        tol = float(pq.v("goal_capture")) + odometry_error_bound(fw, pq, rec.traces[: k0 + k + 1])
+        print(f"corner ({c[0]:.3f}, {c[1]:.3f}): {d[k]:.4f} m at tick {k0 + k} (tolerance {tol:.4f} m)")
+        assert d[k] <= tol, f"corner ({c[0]:.3f}, {c[1]:.3f}) missed by {d[k]:.3f} m (tolerance {tol:.3f} m)"
+        k0 += k
+
+
+def test_encoder_resync_takes_the_collision_branch(fw):
+    """A lasting encoder jump is rejected enc_resync_ticks - 1 times and then taken as the new
+    reference (tests/test_odometry.py); the motion in between is unknown, so the tick of the
+    resync predicts with the collision branch (10.19): q = P_MAX on the diagonal, which
+    saturates it at P_MAX, and the filter counts a collision.  The ticks before it change
+    nothing of the kind (mutant ctl_resync_not_collision)."""
+    q = fw.bits("POS")
+    small = 1 << 8
+    f = fw.ffi.new("fw_t *")
+    fw.lib.fw_init(f, fw.ffi.new("pose_t *", {"x_m": 1 << q, "y_m": 1 << q, "theta": 0}), small, small)
+    inp, out = fw.ffi.new("fw_inputs_t *"), fw.ffi.new("fw_outputs_t *")
+    for _ in range(5):
+        fw.lib.fw_tick(f, inp, out)
+    inp.enc_l = inp.enc_r = 9000
+    for _ in range(fw.k("enc_resync_ticks") - 1):
+        fw.lib.fw_tick(f, inp, out)
+        assert f.ekf.stats.collisions == 0 and f.ekf.p.xx < fw.k("p_max")
+    fw.lib.fw_tick(f, inp, out)
+    assert f.ekf.stats.collisions == 1
+    assert f.ekf.p.xx == f.ekf.p.yy == f.ekf.p.tt == fw.k("p_max")
