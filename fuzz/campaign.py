@@ -28,6 +28,7 @@ import numpy as np
 
 from fuzz.diff import Result, check, cross_check, vfh_cross_check
 from fuzz.sim import Record, Sensor, Sim, SimConfig, default_sensors
+from iqp import config
 from iqp.binding import Firmware, load
 from reference.backend import MP
 from reference.params import Params, params
@@ -564,7 +565,7 @@ def main(argv: list[str]) -> int:
     ap.add_argument("pairs", nargs="*", help="KEY=VALUE configuration (as for make; default configuration if none)")
     ns = ap.parse_args(argv)
     REPORT_DIR.mkdir(parents=True, exist_ok=True)
-    pairs = tuple(x for x in ns.pairs if "=" in x and x.split("=", 1)[1])
+    pairs = tuple(config.cli_pairs(ns.pairs))
     fw = load(list(pairs))
     p = params(pairs, quantized=True)
     t0 = time.perf_counter()

@@ -7,9 +7,8 @@
 #
 # Deterministic (hypothesis derandomize), under nice -n 15; about 2 minutes on 2 cores.
 ERRORS_SCALE ?= 1
-ERRORS_PAIRS = $(CFG_PAIRS)
 
 errors: $(SETUP_STAMP) build binding ## error table firmware vs reference: docs/errors.md (ERRORS_SCALE=1)
-	@nice -n 15 $(PY) tools/errors.py --scale $(ERRORS_SCALE) $(ERRORS_PAIRS) \
-	  $(if $(ERRORS_PAIRS),--out reports/errors/$(CFG_NAME).md)
+	@nice -n 15 $(PY) tools/errors.py --scale $(ERRORS_SCALE) $(CFG_PAIRS) \
+	  $(if $(CFG_PAIRS),--out reports/errors/$(CFG_NAME).md)
 .PHONY: errors

@@ -13,17 +13,16 @@ SWEEP_JOBS ?= 1
 SWEEP_PROVE_JOBS ?= 1
 SWEEP_FUZZ_TICKS ?= 1500
 SWEEP_FUZZ_WORLDS ?= 64
-REPORT_PAIRS = $(CFG_PAIRS)
 
 report: $(SETUP_STAMP) $(CFG_HDR) ## overflow report reports/overflow.{md,html,json} (SWEEP=, SHARD=i/N, BASELINE=)
 	@if [ -z "$$(ls $(CFG_DIR)/proofs/*/*/*/result.json 2>/dev/null)" ] && \
 	    ! grep -qs '"configuration": "$(CFG_NAME)"' reports/prove/summary.json; then \
 	  echo "report: no proof results of $(CFG_NAME): running make prove"; \
-	  $(MAKE) --no-print-directory prove $(REPORT_PAIRS) || echo "report: make prove reported failures (they are in the report)"; fi
+	  $(MAKE) --no-print-directory prove $(CFG_PAIRS) || echo "report: make prove reported failures (they are in the report)"; fi
 	@if ! grep -qs '"config": "$(CFG_NAME)"' reports/fuzz/summary.json; then \
 	  echo "report: no fuzz results: running a bounded make fuzz (FUZZ_TIME=$(REPORT_FUZZ_TIME))"; \
-	  $(MAKE) --no-print-directory fuzz FUZZ_TIME=$(REPORT_FUZZ_TIME) JOBS=1 $(REPORT_PAIRS) || echo "report: make fuzz reported failures"; fi
+	  $(MAKE) --no-print-directory fuzz FUZZ_TIME=$(REPORT_FUZZ_TIME) JOBS=1 $(CFG_PAIRS) || echo "report: make fuzz reported failures"; fi
 	@$(PY) -m report $(if $(SWEEP),--sweep '$(SWEEP)') $(if $(SHARD),--shard $(SHARD)) \
 	  $(if $(BASELINE),--baseline '$(BASELINE)') --sweep-jobs $(SWEEP_JOBS) --prove-jobs $(SWEEP_PROVE_JOBS) \
-	  --fuzz-ticks $(SWEEP_FUZZ_TICKS) --fuzz-worlds $(SWEEP_FUZZ_WORLDS) $(REPORT_PAIRS)
+	  --fuzz-ticks $(SWEEP_FUZZ_TICKS) --fuzz-worlds $(SWEEP_FUZZ_WORLDS) $(CFG_PAIRS)
 .PHONY: report

@@ -24,7 +24,7 @@ def main(argv: list[str]) -> int:
     ap.add_argument("--baseline", default="")
     ap.add_argument("pairs", nargs="*")
     ns = ap.parse_args(argv)
-    pairs = [p for p in ns.pairs if "=" in p and p.split("=", 1)[1]]
+    pairs = config.cli_pairs(ns.pairs)
     cfg = config.parse_q_overrides(pairs)
     doc = build.document(cfg)
     if ns.sweep:

@@ -152,6 +152,19 @@ CONTRACT_PROBES: dict[str, list[str]] = {
 }
 
 
+def contract_sites(q_of: dict[str, str]) -> dict[str, list[str]]:
+    """Per contracted quantity (q_of: its name -> its q spec), the probes whose values are
+    values of it in its own format: the EVA_OF intermediates that lie in it with the same q
+    spec, and CONTRACT_PROBES."""
+    out: dict[str, list[str]] = {}
+    for (func, var), (name, q_spec, *_rest) in EVA_OF.items():
+        if name and q_of.get(name) == q_spec:
+            out.setdefault(name, []).append(f"{func}.{var}")
+    for name, ks in CONTRACT_PROBES.items():
+        out.setdefault(name, []).extend(ks)
+    return out
+
+
 def probe_sites() -> list[str]:
     """The firmware probes whose ranges the report reads: every intermediate that the fuzzer's
     trace does not carry, and CONTRACT_PROBES, named function.variable."""
@@ -278,10 +291,7 @@ class Context:
         return {"status": status, "proofs": sorted({r["proof"] for r in rs}), "failed": failed}
 
     def eva_range(self, keys: list[tuple[str, str]]) -> tuple[int, int] | None:
-        got = [self._eva_index[k] for k in keys if k in self._eva_index]
-        if not got:
-            return None
-        return min(g[0] for g in got), max(g[1] for g in got)
+        return _hull([self._eva_index[k] for k in keys if k in self._eva_index])
 
     def observed_range(self, name: str | None, fields: list[str] | None = None) -> tuple[int, int] | None:
         if not self.observed:
@@ -293,10 +303,7 @@ class Context:
         return min(int(q["min_int"]) for q in qs), max(int(q["max_int"]) for q in qs)
 
     def site_range(self, sites: list[str]) -> tuple[int, int] | None:
-        got = [self.sites[k] for k in sites if k in self.sites]
-        if not got:
-            return None
-        return min(g[0] for g in got), max(g[1] for g in got)
+        return _hull([self.sites[k] for k in sites if k in self.sites])
 
     def max_error(self, name: str) -> float | None:
         if not self.fuzz_summary:
@@ -304,6 +311,13 @@ class Context:
         keys = ERR_OF.get(name, [])
         vals = [self.fuzz_summary["max_error"][k]["lsb"] for k in keys if k in self.fuzz_summary.get("max_error", {})]
         return max(vals) if vals else None
+
+
+def _hull(ranges: list[tuple[int, int]]) -> tuple[int, int] | None:
+    """The smallest interval holding every (lo, hi) of ranges; None for none."""
+    if not ranges:
+        return None
+    return min(r[0] for r in ranges), max(r[1] for r in ranges)
 
 
 def _typical_lsb(ctx: Context, name: str | None, q_spec: str, obs: tuple[int, int] | None) -> tuple[float | None, str]:
@@ -335,14 +349,10 @@ def build(ctx: Context) -> list[dict[str, Any]]:
     """Every quantity's entry of overflow.json for one configuration."""
     out: list[dict[str, Any]] = []
     eva_keys_of: dict[str, list[tuple[str, str]]] = {}
-    sites_of: dict[str, list[str]] = {}  # probes inside a contracted quantity, in its format
-    for k, (name, q_spec, *_rest) in EVA_OF.items():
+    for k, (name, *_rest) in EVA_OF.items():
         if name:
             eva_keys_of.setdefault(name, []).append(k)
-            if name in ctx.entries and q_spec == ctx.entries[name].q:
-                sites_of.setdefault(name, []).append(f"{k[0]}.{k[1]}")
-    for name, ks in CONTRACT_PROBES.items():
-        sites_of.setdefault(name, []).extend(ks)
+    sites_of = contract_sites({name: e.q for name, e in ctx.entries.items()})
     for name, e in ctx.entries.items():
         if e.kind != "range":
             continue
@@ -415,7 +425,6 @@ def _entry(ctx: Context, *, kind: str, name: str, function: str, variable: str, 
     d["proven_max"] = None if hi_i is None else ctx.to_phys(hi_i, q_spec, range_name)
     d["proven_min_int"], d["proven_max_int"] = lo_i, hi_i
     d["proven_source"] = " and ".join(src) if src else "not proven (no passing proof, no Eva range)"
-    # observed (fuzz)
     # observed (fuzz): the trace where it carries the quantity, else the firmware's probes
     obs = ctx.observed_range(range_name if kind == "contract" else None, fields if kind != "contract" else None)
     obs_src = "reports/fuzz/observed_ranges.json (trace)"

@@ -76,14 +76,12 @@ def test_a_misnamed_probe_is_reported_missing(observed):
 
 def outside_contracts(sites: dict, fw) -> tuple[int, list[str]]:
     """(how many probes were compared, those whose values leave their quantity's range): for
-    each intermediate of report/quantities.EVA_OF that belongs to a range of ranges.toml in
-    that range's own format, and each probe of quantities.CONTRACT_PROBES."""
-    ints, entries = fw.cfg["ints"], fw.cfg["entries"]
-    pairs = [(f"{func}.{var}", name) for (func, var), (name, q_spec, *_rest) in quantities.EVA_OF.items()
-             if name is not None and entries.get(name, {}).get("q") == q_spec]
-    pairs += [(key, name) for name, keys in quantities.CONTRACT_PROBES.items() for key in keys]
+    each probe that the report reads as a value of a range of ranges.toml
+    (quantities.contract_sites)."""
+    ints = fw.cfg["ints"]
+    sites_of = quantities.contract_sites({name: e["q"] for name, e in fw.cfg["entries"].items()})
     checked, bad = 0, []
-    for key, name in pairs:
+    for key, name in ((k, name) for name, ks in sites_of.items() for k in ks):
         if key not in sites:
             continue
         lo, hi, _n = sites[key]

@@ -135,8 +135,9 @@ def rel(p: str | Path) -> str:
 class Ctx:
     """One configuration: names, flags, directories."""
 
-    def __init__(self, pairs: list[str]):
+    def __init__(self, pairs: list[str], wp_par: int = 2):
         self.cfg = config.parse_q_overrides(pairs)
+        self.wp_par = wp_par  # prover processes per WP analysis (-wp-par)
         self.name = self.cfg.name
         self.cfg_dir = TOP / "build" / "cfg" / self.name
         self.cfg_inc = self.cfg_dir / "include"
@@ -208,7 +209,7 @@ def wp_command(ctx: Ctx, a: dict[str, Any], adir: Path, lemmas: list[str] | None
            "-warn-right-shift-negative"]
     if a["inline"]:
         cmd += ["-inline-calls", ",".join(a["inline"])]
-    common = ["-wp-par", str(WP_PAR[0]), "-wp-session", str(adir / "session"),
+    common = ["-wp-par", str(ctx.wp_par), "-wp-session", str(adir / "session"),
               "-wp-cache", "update", "-wp-cache-dir", str(TOP / "build" / "framac" / "wp-cache")]
     if a.get("lemmas_only") and lemmas is None:
         cmd += ["-wp", "-wp-prop", "@lemma", "-wp-prover", "none", "-wp-auto",
@@ -721,11 +722,6 @@ def run_analysis(ctx: Ctx, name: str, a: dict[str, Any], force: bool) -> dict[st
     return res
 
 
-# prover processes per WP analysis: --jobs (1 inside make prove, where Frama-C takes one of the
-# proof workers beside CBMC)
-WP_PAR = [2]
-
-
 def main(argv: list[str]) -> int:
     ap = argparse.ArgumentParser(description="Frama-C analyses of one configuration")
     ap.add_argument("pairs", nargs="*", help="KEY=VALUE configuration (as for make)")
@@ -735,8 +731,7 @@ def main(argv: list[str]) -> int:
                     help="analyses run at once, and prover processes per WP analysis (-wp-par)")
     ap.add_argument("--list", action="store_true", help="list the analyses")
     ns = ap.parse_args(argv)
-    WP_PAR[0] = max(1, ns.jobs)
-    pairs = [p for p in ns.pairs if "=" in p and p.split("=", 1)[1] != ""]
+    pairs = config.cli_pairs(ns.pairs)
     table = analyses()
     if ns.list:
         print("\n".join(table))
@@ -745,7 +740,8 @@ def main(argv: list[str]) -> int:
         print("frama-c: not installed (make setup)", file=sys.stderr)
         return 2
     t0 = time.monotonic()
-    ctx = Ctx(pairs)
+    # --jobs 1 inside make prove, where Frama-C takes one of the proof workers beside CBMC
+    ctx = Ctx(pairs, wp_par=max(1, ns.jobs))
     ctx.out.mkdir(parents=True, exist_ok=True)
     ctx.prepare()
     names = [n for n in table if re.search(ns.only, n)]

@@ -148,7 +148,7 @@ def main(argv: list[str]) -> int:
                          "the what-if sweep of make report uses its own")
     ap.add_argument("pairs", nargs="*")
     ns = ap.parse_args(argv)
-    pairs = [p for p in ns.pairs if p and "=" in p and p.split("=")[1] != ""]
+    pairs = config.cli_pairs(ns.pairs)
     if ns.timeout:
         TIMEOUT_OVERRIDE.append(f"TIMEOUT={ns.timeout}")
     dirs = [d for d in proof_dirs() if re.search(ns.only, f"{d.parent.name}/{d.name}")]

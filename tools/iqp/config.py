@@ -95,6 +95,12 @@ def config_from_make(flags: list[str] | None = None, cc: str = "cc") -> QConfig:
                    odo_nominal=int(macros.get("ODO_PARAMS_NOMINAL", "0")) != 0)
 
 
+def cli_pairs(args: list[str]) -> list[str]:
+    """The KEY=VALUE words of a command line that set something ('Q_POS=' with an empty value,
+    as make passes an unset variable, sets nothing)."""
+    return [a for a in args if "=" in a and a.split("=", 1)[1] != ""]
+
+
 def parse_q_overrides(pairs: list[str]) -> QConfig:
     """Build a configuration from 'Q_POS=28'-style pairs (and ANGLE_UNIT=deg)."""
     q = dict(DEFAULT_Q)
