@@ -178,6 +178,10 @@ OBSERVED = {
     "out.vl_mps": ("wheel_speed", "drive_ramp", "SPEED"), "out.vr_mps": ("wheel_speed", "drive_ramp", "SPEED"),
     "gv_gated_run": ("gate_reset_count", "ekf_correct_pose", "int"),
 }
+# computed from trace fields (observed() below): the delta-angle mode's turn rate (2.4), which
+# no C variable holds, as the setpoints before the ramp command it: (v_r - v_l) / a
+COMPUTED = {"turn_rate(target_r_mps - target_l_mps)/a": ("turn_rate", "drive_delta_angle", "SPEED")}
+OBSERVED.update(COMPUTED)
 for _s in ("p_pred", "p_compass", "p_lv", "p"):
     for _k in ("xx", "yy", "tt"):
         OBSERVED[f"{_s}.{_k}"] = ("cov_diag", "ekf_predict" if _s == "p_pred" else "ekf_correct", "COV")
@@ -246,6 +250,8 @@ def observed(rec: Record, fw: Firmware, masks: dict[str, np.ndarray] | None = No
              "r_gv": tr["fix_gv"] != 0, "vfh": tr["avoid"] != 0, "plan": tr["planned"] != 0}
     out = {}
     for path in OBSERVED:
+        if path in COMPUTED:
+            continue
         a = np.asarray(_field(tr, path)).astype(np.int64)
         m = valid.get(path.split(".")[0])
         if m is not None:
@@ -253,6 +259,11 @@ def observed(rec: Record, fw: Firmware, masks: dict[str, np.ndarray] | None = No
             a = a[m]
         if a.size:
             out[path] = (int(a.min()), int(a.max()))
+    delta = tr["bhv"]["wheel_mode"] == 0
+    if np.any(delta):
+        a_m = fw.k("wheel_base_cal") / 2.0 ** fw.bits("POS")
+        w = (tr["target_r_mps"][delta].astype(np.int64) - tr["target_l_mps"][delta].astype(np.int64)) / a_m
+        out[next(iter(COMPUTED))] = (int(np.floor(w.min())), int(np.ceil(w.max())))
     return out
 
 

@@ -26,7 +26,10 @@ def document(cfg: config.QConfig, prove_summary: Path | None = None, fuzz_dir: P
         if (alt / "summary.json").exists():
             fsum, fobs = collect.fuzz(alt)
             fuzz_dir = alt
-    ctx = quantities.Context(cfg, res, derived, proofs, eva, fsum, fobs)
+    ferr = collect.function_errors(fuzz_dir)
+    if fuzz_dir is None and (not ferr or ferr.get("config") != cfg.name):
+        ferr = replay_functions(cfg)
+    ctx = quantities.Context(cfg, res, derived, proofs, eva, fsum, fobs, ferr)
     qs = quantities.build(ctx)
     doc: dict[str, Any] = {
         "schema": SCHEMA_VERSION,
@@ -37,6 +40,7 @@ def document(cfg: config.QConfig, prove_summary: Path | None = None, fuzz_dir: P
             "proofs": proofs["sources"] if proofs else None,
             "eva": f"build/framac/{cfg.name}/eva_ranges.json" if eva else None,
             "fuzz": str(fuzz_dir or "reports/fuzz") if ctx.fuzz_summary else None,
+            "function_replay": "reports/fuzz/function_errors.json" if ctx.function_errors else None,
         },
         "quantities": qs,
         "completeness": completeness(qs),
@@ -46,6 +50,20 @@ def document(cfg: config.QConfig, prove_summary: Path | None = None, fuzz_dir: P
         "robustness": collect.robustness(),
     }
     return doc
+
+
+def replay_functions(cfg: config.QConfig) -> dict[str, Any]:
+    """Run the function-level replay of this configuration (fuzz/functions.py, about a minute)
+    and keep its result beside the campaign's in reports/fuzz/."""
+    import json
+
+    from fuzz import functions
+
+    print(f"report: no function replay of {cfg.name}: running it ({functions.SAMPLES} calls per function)")
+    r = functions.run(cfg.make_args(), functions.SAMPLES, seed=0)
+    functions.OUT.parent.mkdir(parents=True, exist_ok=True)
+    functions.OUT.write_text(json.dumps(r, indent=1))
+    return r
 
 
 # the fields every quantity should have (the report issue's list); None means not filled

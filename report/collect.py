@@ -55,6 +55,11 @@ def fuzz(dir_: Path | None = None) -> tuple[dict[str, Any] | None, dict[str, Any
     return _load(d / "summary.json"), _load(d / "observed_ranges.json")
 
 
+def function_errors(dir_: Path | None = None) -> dict[str, Any] | None:
+    """The function-level replay's errors (fuzz/functions.py)."""
+    return _load((dir_ or REPORTS / "fuzz") / "function_errors.json")
+
+
 def accuracy() -> dict[str, Any] | None:
     for name in ("accuracy.json", "accuracy-quick.json"):
         a = _load(REPORTS / name)

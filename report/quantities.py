@@ -145,6 +145,8 @@ EVA_OF: dict[tuple[str, str], E] = {
 # the half wheel-speed difference, drive_delta_angle.half).
 CONTRACT_PROBES: dict[str, list[str]] = {
     "noise_ds": ["ekf_process_noise.ds_m"], "sensor_mm": ["sensor_mm_to_m.m"],
+    "gain": ["ekf_correct_scalar.k[0..2]"],
+    "lat_spread": ["lat_compensate.spread.x_m", "lat_compensate.spread.y_m"],
     "vfh_heading": ["vfh_evaluate.heading_rad"],
     "radio_speed_mm_s": ["radio_parse.c.left_mm_s", "radio_parse.c.right_mm_s"],
     "radio_x_mm": ["radio_parse.c.x_mm"], "radio_y_mm": ["radio_parse.c.y_mm"],
@@ -236,13 +238,17 @@ class Context:
 
     def __init__(self, cfg: config.QConfig, res: config.Resolved, derived: dict[str, Any],
                  proofs: dict[str, Any] | None, eva: list[dict[str, Any]] | None,
-                 fuzz_summary: dict[str, Any] | None, observed: dict[str, Any] | None) -> None:
+                 fuzz_summary: dict[str, Any] | None, observed: dict[str, Any] | None,
+                 function_errors: dict[str, Any] | None = None) -> None:
         self.cfg, self.res, self.derived = cfg, res, derived
         self.entries = res.entries
         self.proofs = proofs
         self.eva = eva or []
         self.fuzz_summary = fuzz_summary if fuzz_summary and fuzz_summary.get("config") == cfg.name else None
         self.observed = observed if observed and observed.get("config") == cfg.name else None
+        # the function-level replay (fuzz/functions.py): key (site or quantity) -> its entry
+        fe = function_errors if function_errors and function_errors.get("config") == cfg.name else None
+        self.function_errors: dict[str, dict[str, Any]] = (fe or {}).get("sites", {})
         # the observe build's probes (fuzz/campaign.py read_sites): "function.variable" -> ints
         self.sites: dict[str, tuple[int, int]] = {
             e["site"]: (int(e["min_int"]), int(e["max_int"])) for e in (self.observed or {}).get("sites", [])}
@@ -305,12 +311,21 @@ class Context:
     def site_range(self, sites: list[str]) -> tuple[int, int] | None:
         return _hull([self.sites[k] for k in sites if k in self.sites])
 
-    def max_error(self, name: str) -> float | None:
-        if not self.fuzz_summary:
-            return None
-        keys = ERR_OF.get(name, [])
-        vals = [self.fuzz_summary["max_error"][k]["lsb"] for k in keys if k in self.fuzz_summary.get("max_error", {})]
-        return max(vals) if vals else None
+    def max_error(self, name: str, replay_keys: list[str]) -> tuple[float | None, float | None, list[str]]:
+        """The largest error in LSB against the reference from the campaign's stage
+        comparisons (ERR_OF[name], closed-loop inputs) and from the function replay's keys
+        (inputs drawn from the contracts), and where they come from."""
+        src: list[str] = []
+        me = (self.fuzz_summary or {}).get("max_error", {})
+        ks = [k for k in ERR_OF.get(name, []) if k in me]
+        fuzz = max(me[k]["lsb"] for k in ks) if ks else None
+        if ks:
+            src.append("reports/fuzz/summary.json max_error: " + ", ".join(ks))
+        ks = [k for k in replay_keys if k in self.function_errors]
+        replay = max(self.function_errors[k]["max_lsb"] for k in ks) if ks else None
+        if ks:
+            src.append("reports/fuzz/function_errors.json (function replay): " + ", ".join(ks))
+        return fuzz, replay, src
 
 
 def _hull(ranges: list[tuple[int, int]]) -> tuple[int, int] | None:
@@ -450,13 +465,21 @@ def _entry(ctx: Context, *, kind: str, name: str, function: str, variable: str, 
     d["headroom_at"] = at
     d["bound_int"] = r_int
     d["lsb_physical"] = float(ctx.to_phys(1, q_spec, range_name)) if b is not None else 1.0
-    err = ctx.max_error(range_name) if kind == "contract" and range_name else None
-    if err is None and b is None and kind == "contract":
-        err, esrc = 0.0, "exact (integer quantity, checked exactly by the fuzzer)"
+    # error against the reference: a contracted quantity from the campaign's stage
+    # comparisons and the replay of the functions that hold it (its own name, its probes);
+    # an intermediate from the replay of its probe, and, where the trace carries it (a
+    # field), from the stage comparisons of the quantity it lies in
+    if kind == "contract":
+        e_fuzz, e_replay, srcs = ctx.max_error(name, [name] + sites)
     else:
-        esrc = ("reports/fuzz/summary.json max_error: " + ", ".join(ERR_OF.get(range_name or "", []))
-                if err is not None else "not compared by the fuzzer (intermediate or untraced)")
-    d["max_error_lsb"], d["max_error_source"] = err, esrc
+        e_fuzz, e_replay, srcs = ctx.max_error((range_name or "") if fields else "",
+                                               [name] + ([range_name] if fields and range_name else []))
+    known = [e for e in (e_fuzz, e_replay) if e is not None]
+    err = max(known) if known else None
+    if err is None and b is None and kind == "contract":
+        err, srcs = 0.0, ["exact (integer quantity, checked exactly by the fuzzer)"]
+    d["max_error_lsb"], d["max_error_fuzz_lsb"], d["max_error_replay_lsb"] = err, e_fuzz, e_replay
+    d["max_error_source"] = "; ".join(srcs) if srcs else "not compared (no stage comparison, no replayed function)"
     typ, why = _typical_lsb(ctx, range_name if kind == "contract" else None, q_spec, obs)
     d["typical_lsb"], d["typical_source"] = typ, why
     d["underflow"] = bool(typ is not None and typ < UNDERFLOW_LSB)

@@ -25,12 +25,13 @@ def markdown(doc: dict[str, Any], limit: int = 12) -> str:
     tight = sorted([q for q in qs if q["q"] != "int" and q["headroom_bits"] is not None],
                    key=lambda q: q["headroom_bits"])[:limit]
     lines += ["Least headroom (integer bits left at the proven bound):", "",
-              "| quantity | Q | proven max | headroom | min int bits | max err LSB | underflow | proof |",
+              "| quantity | Q | proven max | headroom | min int bits | max err LSB (closed loop / replay) | underflow | proof |",
               "|---|---|---|---|---|---|---|---|"]
     for q in tight:
         pm = max(abs(q["proven_min"] or 0), abs(q["proven_max"] or 0)) if q["proven_max"] is not None else None
         lines.append(f"| {q['name']} | {q['q']} | {_g(pm)} {q['unit']} | {q['headroom_bits']} | {_g(q['min_safe_q'])} "
-                     f"| {_g(q['max_error_lsb'], 3)} | {'**yes**' if q['underflow'] else 'no'} | {q['proof_status']} |")
+                     f"| {_g(q['max_error_fuzz_lsb'], 3)} / {_g(q['max_error_replay_lsb'], 3)} "
+                     f"| {'**yes**' if q['underflow'] else 'no'} | {q['proof_status']} |")
     und = [q["name"] for q in doc["quantities"] if q["underflow"]]
     if und:
         lines += ["", f"Underflow (typical magnitude < 32 LSB): {', '.join(und)}"]
@@ -181,7 +182,8 @@ def write_html(doc: dict[str, Any], path: Path) -> None:
           if q["kind"] == "contract" and q["q"] != "int" and q["headroom_bits"] is not None}
     parts.append(f"<h2>Headroom</h2><img src='{heatmap([(doc['configuration'], hm)], 'headroom bits at the proven bound')}'>")
     cols = ["name", "function", "unit", "q", "contract_min", "contract_max", "derived_min", "derived_max", "proven_min",
-            "proven_max", "observed_min", "observed_max", "headroom_bits", "lsb_physical", "max_error_lsb", "underflow",
+            "proven_max", "observed_min", "observed_max", "headroom_bits", "lsb_physical", "max_error_lsb",
+            "max_error_fuzz_lsb", "max_error_replay_lsb", "underflow",
             "min_safe_q", "proof_status"]
     parts.append("<h2>All quantities</h2><table><tr>" + "".join(f"<th>{c}</th>" for c in cols) + "</tr>")
     for q in doc["quantities"]:

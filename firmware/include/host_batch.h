@@ -32,5 +32,12 @@ int32_t fw_observe_count(void);
 const char *fw_observe_get(int32_t i, int64_t *min, int64_t *max, uint64_t *n);
 /* Forgets every recorded value (the records stay known). */
 void fw_observe_reset(void);
+/* The call log of the observe build: fw_observe_log(1) empties it and starts it, (0) stops
+ * it.  While it runs, every probe value is appended with its site's name, in call order (the
+ * function-level replay, fuzz/functions.py, reads one call's values).  The count goes on past
+ * the log's capacity (512), where fw_observe_log_get returns NULL, so an overflow is seen. */
+void fw_observe_log(int32_t on);
+int32_t fw_observe_log_count(void);
+const char *fw_observe_log_get(int32_t i, int64_t *value);
 
 #endif /* IQP_HOST_BATCH_H */

@@ -188,6 +188,7 @@ int ekf_correct_scalar(ekf_t *f, int axis, int32_t z, int32_t r)
         /* (4.10) K = P Hᵀ S⁻¹ = P e_axis / S (same format above and below: Q_GAIN). */
         int32_t kj = iq_div(col[j], s_cov, Q_GAIN);
         k[j] = clamp_counted(kj, -(int64_t)K_K_MAX, K_K_MAX, &f->stats.clipped_gain);
+        OBSERVE("ekf_correct_scalar", "k[0..2]", k[j]);
         /* (4.11, state) x_j += K_j nu, in component j's format. */
         int64_t lim = j == 2 ? (int64_t)K_DTHETA_CORR_MAX : (int64_t)K_DX_MAX;
         int64_t v = fx_rescale64((int64_t)k[j] * nu, axis_q(j) - Q_GAIN - q_nu);

@@ -36,6 +36,12 @@ void fw_batch_init(fw_t *fw, const pose_t *start, int32_t var_pos, int32_t var_t
 #if defined(IQP_OBSERVE)
 static iqp_site_t *observe_sites; /* every record that has seen a value, newest first */
 static int32_t observe_n_sites;
+/* The call log (fw_observe_log): every value in the order the probes saw it. */
+#define OBSERVE_LOG_CAP 512
+static const char *observe_log_name[OBSERVE_LOG_CAP];
+static int64_t observe_log_value[OBSERVE_LOG_CAP];
+static int32_t observe_log_n;
+static int observe_log_on;
 
 void iqp_observe(iqp_site_t *site, int64_t value)
 {
@@ -48,6 +54,35 @@ void iqp_observe(iqp_site_t *site, int64_t value)
     site->min = value < site->min ? value : site->min;
     site->max = value > site->max ? value : site->max;
     site->n++;
+    if (observe_log_on) {
+        if (observe_log_n < OBSERVE_LOG_CAP) {
+            observe_log_name[observe_log_n] = site->name;
+            observe_log_value[observe_log_n] = value;
+        }
+        observe_log_n++; /* counts past the capacity, so a reader sees the overflow */
+    }
+}
+
+void fw_observe_log(int32_t on)
+{
+    observe_log_on = on != 0;
+    if (observe_log_on) {
+        observe_log_n = 0;
+    }
+}
+
+int32_t fw_observe_log_count(void)
+{
+    return observe_log_n;
+}
+
+const char *fw_observe_log_get(int32_t i, int64_t *value)
+{
+    if (i < 0 || i >= observe_log_n || i >= OBSERVE_LOG_CAP) {
+        return 0;
+    }
+    *value = observe_log_value[i];
+    return observe_log_name[i];
 }
 
 int32_t fw_observe_count(void)
@@ -96,6 +131,23 @@ const char *fw_observe_get(int32_t i, int64_t *min, int64_t *max, uint64_t *n)
 
 void fw_observe_reset(void)
 {
+}
+
+void fw_observe_log(int32_t on)
+{
+    (void)on;
+}
+
+int32_t fw_observe_log_count(void)
+{
+    return 0;
+}
+
+const char *fw_observe_log_get(int32_t i, int64_t *value)
+{
+    (void)i;
+    (void)value;
+    return 0;
 }
 #endif
 

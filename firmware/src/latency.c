@@ -95,6 +95,8 @@ void lat_compensate(const lat_buf_t *b, uint16_t latency_ms, uint16_t jitter_ms,
     r_extra[1] = half_squared(spread.y_m, Q_POS);
     r_extra[2] = half_squared(spread.theta, Q_ANGLE);
     OBSERVE("lat_compensate", "z_now.theta", z_now->theta);
+    OBSERVE("lat_compensate", "spread.x_m", spread.x_m);
+    OBSERVE("lat_compensate", "spread.y_m", spread.y_m);
     OBSERVE("lat_compensate", "spread.theta", spread.theta);
     OBSERVE("lat_compensate", "r_extra[0..1]", r_extra[0]);
     OBSERVE("lat_compensate", "r_extra[0..1]", r_extra[1]);
