@@ -82,3 +82,18 @@ def test_config_names_match_the_shell_version(pairs):
     out = subprocess.run([str(top / "tools" / "cfgname.sh"), "cc", *cfg.defines()],
                          capture_output=True, text=True, check=True).stdout.strip()
     assert out == cfg.name
+
+
+def test_a_configuration_whose_constants_do_not_fit_fails_make_prove():
+    """Q_GAIN=28 puts K_MAX = 57.9 beyond int32: the gain range then bounds nothing, and
+    CBMC proves its contracts vacuously.  prove.py fails such a configuration with the
+    constants as its counterexample; the default configuration has none."""
+    import sys
+
+    sys.path.insert(0, str(config.TOP / "proofs" / "tools"))
+    import prove
+
+    bad = prove.config_check(["Q_GAIN=28"])
+    assert len(bad) == 1 and bad[0]["status"] == "failed"
+    assert "K_K_MAX" in bad[0]["counterexamples"][0]["values"]
+    assert prove.config_check([]) == []

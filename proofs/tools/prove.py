@@ -137,6 +137,20 @@ def fmt_row(r: dict[str, Any]) -> str:
             f"{r.get('properties', 0):>6} {c} {r.get('seconds', 0):>8.1f}")
 
 
+def config_check(pairs: list[str]) -> list[dict[str, Any]]:
+    """A failed result when a constant or range end of the configuration does not fit its C
+    type (iqp.config.resolve): every contract over such a range holds for any word (a gain
+    range beyond int32 is no bound on an int32 gain), so whatever CBMC says is vacuous there."""
+    problems = config.resolve(config.parse_q_overrides(pairs)).problems
+    if not problems:
+        return []
+    return [{"proof": "config/constants_fit", "model": "-", "tool": "config", "status": "failed",
+             "properties": len(problems), "seconds": 0, "coverage": {}, "cached": False,
+             "notes": ["constants that do not fit make the contracts over them vacuous"] + problems,
+             "counterexamples": [{"description": "constants that do not fit their C type",
+                                  "values": dict(p.split(" = ", 1) for p in problems)}]}]
+
+
 def main(argv: list[str]) -> int:
     ap = argparse.ArgumentParser()
     ap.add_argument("--jobs", type=int, default=os.cpu_count() or 2)
@@ -186,6 +200,7 @@ def main(argv: list[str]) -> int:
                             "properties": 0, "seconds": 0, "coverage": {}, "notes": [fr.stderr[-1500:]],
                             "counterexamples": []})
     cross_tool_check(results, partial=bool(ns.only))
+    results += config_check(pairs)
     wall = time.monotonic() - t0
     results.sort(key=lambda r: (r["proof"], r["model"], r["tool"]))
     ok_status = {"proved", "expected-failure"}
@@ -216,7 +231,8 @@ def main(argv: list[str]) -> int:
         for n in r.get("notes", []):
             print(f"  {n}")
         for ce in r.get("counterexamples", [])[:2]:
-            print(f"  {ce.get('description')} at {ce.get('file')}:{ce.get('line')} ({ce.get('function')})")
+            where = f" at {ce.get('file')}:{ce.get('line')} ({ce.get('function')})" if ce.get("file") else ""
+            print(f"  {ce.get('description')}{where}")
             for k, v in list(ce.get("values", {}).items())[-12:]:
                 print(f"    {k} = {v}")
     neg = [r for r in results if r.get("expect") == "fail" and r["status"] == "expected-failure"]
