@@ -70,12 +70,10 @@ def accuracy() -> dict[str, Any] | None:
 
 
 def robustness() -> dict[str, Any] | None:
-    """The hook for the robustness section: every reports/robust/*.json and
-    reports/mutants.json, as they are (rendered generically until that section exists)."""
-    files = sorted(glob.glob(str(REPORTS / "robust" / "*.json")))
-    mut = REPORTS / "mutants.json"
-    if not files or not mut.exists():
-        return None
-    out = {Path(f).name: _load(Path(f)) for f in files}
-    out["mutants.json"] = _load(mut)
-    return out
+    """The inputs of the robustness section (issue 6): reports/robust/fuzz_radio.json (make
+    fuzz-radio), reports/robust/soak.json (make soak) and reports/mutants.json (make mutants),
+    each as it is or None when that run has not been made; None when none has."""
+    out = {"fuzz_radio": _load(REPORTS / "robust" / "fuzz_radio.json"),
+           "soak": _load(REPORTS / "robust" / "soak.json"),
+           "mutants": _load(REPORTS / "mutants.json")}
+    return out if any(v is not None for v in out.values()) else None

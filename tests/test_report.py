@@ -174,3 +174,40 @@ def test_baseline_diff_marks_exactly_what_changed():
     c = next(c for c in d["changes"] if c["name"] == "cov_pred")
     assert c["fields"]["headroom_bits"] == (4, 0)
     assert dataclasses.is_dataclass(DEFAULT)
+
+
+def test_max_error_takes_the_larger_source_and_keeps_both():
+    """A contracted quantity's error is the larger of the campaign's stage comparison and the
+    function replay of its probes; each stays in its own field, and the source names both."""
+    ctx = ctx_of(DEFAULT)
+    ctx.fuzz_summary = {"config": DEFAULT.name, "max_error": {"predict.Pxx": {"lsb": 1.5, "physical": 0.0}}}
+    ctx.function_errors = {"cov_propagate.n0": {"max_lsb": 0.9}, "cov_add_diag.x": {"max_lsb": 2.5}}
+    fuzz, replay, src = ctx.max_error("cov_diag", ["cov_diag", "cov_propagate.n0", "cov_add_diag.x"])
+    assert (fuzz, replay) == (1.5, 2.5)
+    assert "predict.Pxx" in src[0] and "cov_add_diag.x" in src[1]
+    assert ctx.max_error("cov_diag", ["nothing.here"])[1] is None
+
+
+def test_robustness_section_summarises_each_run():
+    """Inputs tried, crashes, invariant violations, NEES figures and mutants killed, from the
+    shapes the producers write (robust/fuzz_radio.py, robust/soak.py, mutants/run.py); a run
+    not made is listed as such."""
+    from report import build, render
+
+    rob = {"fuzz_radio": {"executions": 1780000, "seconds": 600, "new_artifacts": [], "regressions_replayed": 3,
+                          "coverage_edges": 412, "clean": True},
+           "soak": {"ticks": 1000000, "worlds": 4, "variant": "san", "violations": {"p_range": 0},
+                    "events": {"frames_checked": 110439, "lost_commands": 0}, "clean": True,
+                    "nees": {"quiet samples": {"samples": 10, "windows": 5, "fraction_inside": 0.8,
+                                               "mean_nees": 3.1, "median_nees": 2.4}}},
+           "mutants": None}
+    s = build.robustness_summary(rob)
+    assert s["radio_fuzzer"]["crashes_hangs_ooms"] == 0 and s["soak"]["invariant_violations"] == 0
+    assert s["not_run"] == ["make mutants"]
+    text = "\n".join(render.robustness_lines(s))
+    assert "1,780,000 executions" in text and "0.8 of 5 windows inside" in text and "make mutants" in text
+    rob["mutants"] = {"total": 57, "killed": 56, "survived": 1, "score": 0.9825, "target": 0.95,
+                      "mutants": [{"id": "x_survives", "status": "survived"}]}
+    text = "\n".join(render.robustness_lines(build.robustness_summary(rob)))
+    assert "killed 56 of 57" in text and "x_survives" in text
+    assert build.robustness_summary(None) is None
