@@ -201,7 +201,12 @@ def evaluate(c: Calls, prm: rv.VfhParams, tol: rv.Tol) -> Batch:
     phi_l = np.min(np.where(part & (cl > 0) & (alpha >= 0), alpha, PI), axis=1, initial=PI)
     m = np.minimum(gamma - phi_r[:, None], phi_l[:, None] - gamma)
     masked = ((phi_r > -PI) | (phi_l < PI))[:, None]
-    window = np.where(masked & (m >= 0), np.minimum(m, PI - np.abs(gamma)), m)
+    # as reference.vfh: near +-pi the margin is at most pi - |gamma| (inside, or outside with
+    # one end of the window at +-pi)
+    open_end = ((phi_r <= -PI) | (phi_l >= PI))[:, None]
+    behind_m = PI - np.abs(gamma)
+    window = np.where(masked & (m >= 0), np.minimum(m, behind_m),
+                      np.where(masked & open_end & (m < 0), -np.minimum(-m, behind_m), m))
     behind = PI - np.abs(gamma) <= F64_SLACK
     out_w = np.where(behind, ((phi_r > -PI) & (phi_l < PI))[:, None],
                      (gamma < phi_r[:, None]) | (gamma > phi_l[:, None]))

@@ -26,7 +26,8 @@ lies within the firmware's rounding of a boundary:
                     (r + R) - |o - c|                     (obstacle meets that circle iff > 0)
     side[i]         alpha, the obstacle's bearing relative to the heading (right iff <= 0,
                     left iff >= 0; the decisions flip at 0 and at +-pi)
-    window[k]       min(gamma_k - phi_right, phi_left - gamma_k)   (rule 2 blocks iff < 0)
+    window[k]       min(gamma_k - phi_right, phi_left - gamma_k)   (rule 2 blocks iff < 0),
+                    its magnitude at most pi - |gamma_k| where the wrap at +-pi decides
     tie[k]          |gamma_k| - |gamma_(20-k)| for k = 1 .. 9      (the search's tie rule)
 
 and, for the error analysis of the wall distances, wall_axes[k]: (room, |d|) of every wall the
@@ -347,8 +348,14 @@ def _evaluate(sc: Scene, prm: VfhParams) -> VfhRef:
         m = min(gamma[k] - phi_r, phi_l - gamma[k])
         if phi_r > -mpmath.pi or phi_l < mpmath.pi:
             # gamma near +-pi: which end of the window it is compared with is itself a
-            # decision (the wrap); a sign change of m can only happen across it.
-            m = m if m < 0 else min(m, mpmath.pi - abs(gamma[k]))
+            # decision (the wrap); a sign change of m can only happen across it.  Outside,
+            # with one end of the window at +-pi, the direction just past -pi is just past
+            # +pi too: its margin is at most pi - |gamma| as well.
+            behind = mpmath.pi - abs(gamma[k])
+            if m >= 0:
+                m = min(m, behind)
+            elif phi_r <= -mpmath.pi or phi_l >= mpmath.pi:
+                m = -min(-m, behind)
         window.append(m)
     blocked_turn = sum(1 << k for k in range(n) if outside_window(gamma[k], phi_r, phi_l))
     blocked = blocked_goal | blocked_turn

@@ -437,6 +437,20 @@ def disagreeing(pl: Planner, scs: list[rv.Scene]) -> int:
     return sum(1 for sc in scs if check(pl, sc)[2])
 
 
+def test_window_margin_wraps_behind_the_robot(pl):
+    """Found by test_firmware_matches_reference (2026-12-18): reversing at full speed with one
+    obstacle on the right, the window is [-1.3e-8, pi] and sector 10 points 5.4e-10 rad short
+    of -pi, i.e. just past +pi: outside by a hair, a decision within the tolerance.  The
+    reference's margin read -3.14 (the distance to the far end, not across the wrap), so the
+    firmware's other choice was flagged.  With the margin bounded by pi - |gamma| the sector
+    is ambiguous and the scene agrees."""
+    sc = rv.Scene(x=19549991, y=12523651, heading=51071579, v=-33554432, goal=(-8070132, 14348611),
+                  obstacles=[(12075260, 13254675)], valid=1)
+    _, r, bad = check(pl, sc)
+    assert abs(r.window[10]) < 1e-9 and r.blocked_turn >> 10 & 1
+    assert not bad, bad
+
+
 def test_correct_reference_agrees_on_seeded_scenes(pl):
     """The control for the seeded-bug tests below: the same scenes agree with the reference."""
     assert disagreeing(pl, random_scenes(pl, 30)) == 0
