@@ -47,7 +47,7 @@ def document(cfg: config.QConfig, prove_summary: Path | None = None, fuzz_dir: P
         "proof_summary": proof_summary(proofs),
         "fuzz_summary": fuzz_summary(ctx.fuzz_summary),
         "accuracy": accuracy_table(collect.accuracy()),
-        "robustness": robustness_summary(collect.robustness()),
+        "robustness": robustness(),
     }
     return doc
 
@@ -108,44 +108,13 @@ def fuzz_summary(s: dict[str, Any] | None) -> dict[str, Any] | None:
             "largest_errors": [{"stage": k, "lsb": v["lsb"], "physical": v["physical"]} for k, v in worst]}
 
 
-def robustness_summary(rob: dict[str, Any] | None) -> dict[str, Any] | None:
-    """The robustness section: inputs tried, crashes, invariant violations, the NEES figures
-    and the mutants killed, from the three runs' own summaries (each None if not made)."""
-    if not rob:
-        return None
-    out: dict[str, Any] = {}
-    fr = rob.get("fuzz_radio")
-    if fr:
-        out["radio_fuzzer"] = {"executions": fr.get("executions"), "seconds": fr.get("seconds"),
-                               "crashes_hangs_ooms": len(fr.get("new_artifacts") or []),
-                               "regressions_replayed": fr.get("regressions_replayed"),
-                               "coverage_edges": fr.get("coverage_edges"), "clean": fr.get("clean"),
-                               "source": "reports/robust/fuzz_radio.json (make fuzz-radio)"}
-    sk = rob.get("soak")
-    if sk:
-        cons = sk.get("consistency") or {}
-        out["soak"] = {"ticks": sk.get("ticks"), "worlds": sk.get("worlds"), "variant": sk.get("variant"),
-                       "invariant_violations": sum((sk.get("violations") or {}).values()),
-                       "frames_checked": (sk.get("events") or {}).get("frames_checked"),
-                       "lost_commands": (sk.get("events") or {}).get("lost_commands"),
-                       "nees": {name: {k: a.get(k) for k in ("samples", "windows", "fraction_inside", "mean_nees",
-                                                            "median_nees")}
-                                for name, a in (sk.get("nees") or {}).items()},
-                       "consistency": {k: v for k, v in cons.items() if not isinstance(v, (dict, list))} or None,
-                       "consistency_nees": {name: {k: a.get(k) for k in ("samples", "windows", "fraction_inside",
-                                                                         "mean_nees", "median_nees")}
-                                            for name, a in (cons.get("nees") or {}).items()} or None,
-                       "clean": sk.get("clean"), "source": "reports/robust/soak.json (make soak)"}
-    mu = rob.get("mutants")
-    if mu:
-        out["mutants"] = {"total": mu.get("total"), "killed": mu.get("killed"), "survived": mu.get("survived"),
-                          "equivalent": mu.get("equivalent"), "not_run": mu.get("not_run"), "score": mu.get("score"),
-                          "target": mu.get("target"), "meets_target": mu.get("meets_target"),
-                          "killed_by_check": mu.get("killed_by_check"),
-                          "survivors": [m["id"] for m in mu.get("mutants", []) if m.get("status") == "survived"],
-                          "source": "reports/mutants.json (make mutants)"}
-    out["not_run"] = [k for k, v in (("make fuzz-radio", fr), ("make soak", sk), ("make mutants", mu)) if not v]
-    return out
+def robustness() -> dict[str, Any] | None:
+    """Issue 6's robustness section (mutants/robustness.py gathers it from the runs' own
+    reports: make fuzz, make fuzz-radio, make soak, make mutants); None if none was made."""
+    from mutants import robustness as rb
+
+    d = rb.gather()
+    return d if d["sources"] else None
 
 
 def accuracy_table(a: dict[str, Any] | None) -> dict[str, Any] | None:

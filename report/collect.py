@@ -67,13 +67,3 @@ def accuracy() -> dict[str, Any] | None:
             a["file"] = f"reports/{name}"
             return a
     return None
-
-
-def robustness() -> dict[str, Any] | None:
-    """The inputs of the robustness section (issue 6): reports/robust/fuzz_radio.json (make
-    fuzz-radio), reports/robust/soak.json (make soak) and reports/mutants.json (make mutants),
-    each as it is or None when that run has not been made; None when none has."""
-    out = {"fuzz_radio": _load(REPORTS / "robust" / "fuzz_radio.json"),
-           "soak": _load(REPORTS / "robust" / "soak.json"),
-           "mutants": _load(REPORTS / "mutants.json")}
-    return out if any(v is not None for v in out.values()) else None

@@ -59,7 +59,7 @@ def markdown(doc: dict[str, Any], limit: int = 12) -> str:
         lines += ["", "Not filled (each row's `*_source` says why): " + "; ".join(
             f"{f} for {len(ns)} of {len(doc['quantities'])}" for f, ns in unfilled.items())]
     if doc.get("robustness"):
-        lines += ["", "Robustness:", ""] + robustness_lines(doc["robustness"])
+        lines += ["", robustness_md(doc["robustness"]).rstrip()]
     lines += ["", "Full report: `reports/overflow.html`, data: `reports/overflow.json` (docs/report.md)."]
     return "\n".join(lines) + "\n"
 
@@ -215,39 +215,35 @@ def write_html(doc: dict[str, Any], path: Path) -> None:
                          f"<td>{e(str(r['samples']))}{' (exhaustive)' if r.get('exhaustive') else ''}</td><td>{e(str(r['domain']))}</td></tr>")
         parts.append("</table>")
     if doc.get("robustness"):
-        parts.append("<h2>Robustness</h2>" + _md_table_html("\n".join(robustness_lines(doc["robustness"]))))
+        parts.append(_md_html(robustness_md(doc["robustness"])))
     path.write_text("\n".join(parts))
 
 
-def _n(x: Any) -> str:
-    """A count with thousands separators."""
-    return "-" if x is None else f"{x:,}"
+def robustness_md(d: dict[str, Any]) -> str:
+    from mutants import robustness as rb
+
+    return rb.markdown(d)
 
 
-def robustness_lines(r: dict[str, Any]) -> list[str]:
-    """The robustness section as a markdown table (issue 6, part 4)."""
-    rows = ["| run | inputs tried | crashes | invariant violations | figures |", "|---|---|---|---|---|"]
-    fr = r.get("radio_fuzzer")
-    if fr:
-        rows.append(f"| radio decoder (libFuzzer, ASan+UBSan) | {_n(fr['executions'])} executions | "
-                    f"{fr['crashes_hangs_ooms']} | - | {_n(fr['coverage_edges'])} edges, "
-                    f"{_g(fr['regressions_replayed'])} regressions replayed, {'clean' if fr['clean'] else 'NOT clean'} |")
-    sk = r.get("soak")
-    if sk:
-        nees = "; ".join(f"{n}: {_g(a.get('fraction_inside'), 3)} of {a.get('windows')} windows inside, "
-                         f"median {_g(a.get('median_nees'), 3)}"
-                         for n, a in {**(sk.get("consistency_nees") or {}), **sk["nees"]}.items())
-        rows.append(f"| soak ({sk['variant']} build) | {_n(sk['ticks'])} ticks x {sk['worlds']} worlds, "
-                    f"{_n(sk['frames_checked'])} frames | 0 (a trap ends the run) | {sk['invariant_violations']} "
-                    f"(lost commands {_g(sk['lost_commands'])}) | NEES {nees}; {'clean' if sk['clean'] else 'NOT clean'} |")
-    mu = r.get("mutants")
-    if mu:
-        rows.append(f"| mutants (make mutants) | {mu['total']} seeded faults | - | - | killed {mu['killed']} of "
-                    f"{mu['total']} (score {_g(mu['score'], 3)}, target {_g(mu['target'])}), survivors: "
-                    f"{', '.join(mu['survivors']) or 'none'} |")
-    if r.get("not_run"):
-        rows.append(f"| not run yet | {', '.join(r['not_run'])} | | | |")
-    return rows
+def _md_html(md: str) -> str:
+    """A markdown snippet of headings, tables, list items and paragraphs as HTML."""
+    e = html.escape
+    out: list[str] = []
+    table: list[str] = []
+    for ln in md.splitlines() + [""]:
+        if ln.startswith("|"):
+            table.append(ln)
+            continue
+        if table:
+            out.append(_md_table_html("\n".join(table)))
+            table = []
+        if ln.startswith("## "):
+            out.append(f"<h2>{e(ln[3:])}</h2>")
+        elif ln.startswith("- "):
+            out.append(f"<p>&bull; {e(ln[2:])}</p>")
+        elif ln.strip():
+            out.append(f"<p>{e(ln.replace('**', ''))}</p>")
+    return "\n".join(out)
 
 
 def _md_table_html(md: str) -> str:

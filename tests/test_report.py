@@ -188,26 +188,17 @@ def test_max_error_takes_the_larger_source_and_keeps_both():
     assert ctx.max_error("cov_diag", ["nothing.here"])[1] is None
 
 
-def test_robustness_section_summarises_each_run():
-    """Inputs tried, crashes, invariant violations, NEES figures and mutants killed, from the
-    shapes the producers write (robust/fuzz_radio.py, robust/soak.py, mutants/run.py); a run
-    not made is listed as such."""
-    from report import build, render
+def test_overflow_report_carries_the_robustness_section(tmp_path):
+    """The overflow report's markdown and HTML carry mutants/robustness.py's section (the one
+    summary of the robustness runs), with each run's figures."""
+    from report import render
 
-    rob = {"fuzz_radio": {"executions": 1780000, "seconds": 600, "new_artifacts": [], "regressions_replayed": 3,
-                          "coverage_edges": 412, "clean": True},
-           "soak": {"ticks": 1000000, "worlds": 4, "variant": "san", "violations": {"p_range": 0},
-                    "events": {"frames_checked": 110439, "lost_commands": 0}, "clean": True,
-                    "nees": {"quiet samples": {"samples": 10, "windows": 5, "fraction_inside": 0.8,
-                                               "mean_nees": 3.1, "median_nees": 2.4}}},
-           "mutants": None}
-    s = build.robustness_summary(rob)
-    assert s["radio_fuzzer"]["crashes_hangs_ooms"] == 0 and s["soak"]["invariant_violations"] == 0
-    assert s["not_run"] == ["make mutants"]
-    text = "\n".join(render.robustness_lines(s))
-    assert "1,780,000 executions" in text and "0.8 of 5 windows inside" in text and "make mutants" in text
-    rob["mutants"] = {"total": 57, "killed": 56, "survived": 1, "score": 0.9825, "target": 0.95,
-                      "mutants": [{"id": "x_survives", "status": "survived"}]}
-    text = "\n".join(render.robustness_lines(build.robustness_summary(rob)))
-    assert "killed 56 of 57" in text and "x_survives" in text
-    assert build.robustness_summary(None) is None
+    rob = {"sources": {"radio_fuzz": "x"},
+           "radio_fuzz": {"executions": 573805, "seconds": 301, "coverage_edges": 683, "crashes": 0,
+                          "check_failures": 0, "clean": True}}
+    doc = {"configuration": DEFAULT.name, "quantities": [], "robustness": rob}
+    md = render.markdown(doc)
+    assert "## Robustness" in md and "573,805 inputs, 683 edges | 0 | 0 |" in md
+    assert "Mutation testing: not run" in md
+    html_text = render._md_html(render.robustness_md(rob))
+    assert "<table>" in html_text and "573,805 inputs" in html_text
