@@ -11,6 +11,10 @@ What is simulated, and what the firmware reads (exactly its raw inputs, fw_input
 * wheels and encoders: the true geometry (default: the calibrated parameters of 9.1, or any
   other), wheel slip as a relative per-tick error of the ground travel against the wheel's
   rotation, 16-bit quadrature counters (7.2.4.1);
+* or, with `SimConfig.model_noise`, the thesis's calibrated odometry error instead of slip: the
+  true pose leaves the odometry's by white noise of exactly the EKF's process covariance
+  Q = diag(f_x, f_y, f_theta) of (10.12-10.15) per distance travelled, so that a consistency
+  test has a truth that follows the filter's own model (robust/soak.py, docs/robustness.md);
 * walls moved inwards by the robot's radius and static obstacle robots (circles), as in 8.2: a
   step that would cross is refused (the robot stays, its wheels spin: the encoders keep
   counting), and an impact faster than 0.1 m/s gives the accelerometer a braking spike;
@@ -44,7 +48,9 @@ import numpy as np
 
 from iqp.binding import Firmware
 from reference import radio as rr
-from reference.params import Params
+from reference.backend import F64
+from reference.ekf import process_noise
+from reference.params import FloatParams, Params
 
 DT = 1e-3
 RADIO_BYTES_PER_TICK = 2  # 19,200 bit/s with start and stop bits: 1.92 bytes per ms
@@ -61,6 +67,18 @@ class Sensor:
     jitter_ms: int = 0
     sigma: tuple[float, float, float] = (0.0, 0.0, 0.0)  # x m, y m, theta rad
     dropout: float = 0.0  # probability that a fix is lost
+    # How the latency error is drawn: "uniform", an integer in [-jitter, +jitter] (variance
+    # jitter (jitter + 1) / 3 ms^2), or "extremes", -jitter or +jitter with equal probability
+    # (variance jitter^2 ms^2: the variance the firmware's latency widening of R assumes, 10.6).
+    jitter_dist: str = "uniform"
+
+    def latency(self, rng: np.random.Generator, n: int) -> np.ndarray:
+        """n latencies in ms (ticks), drawn as jitter_dist says."""
+        if self.jitter_dist == "extremes":
+            return self.latency_ms + self.jitter_ms * (2 * rng.integers(0, 2, n) - 1)
+        if self.jitter_dist != "uniform":
+            raise ValueError(f"jitter_dist must be 'uniform' or 'extremes', not {self.jitter_dist!r}")
+        return self.latency_ms + rng.integers(-self.jitter_ms, self.jitter_ms + 1, n)
 
 
 @dataclasses.dataclass
@@ -69,6 +87,12 @@ class SimConfig:
     ppm_right: float | None = None
     wheel_base: float | None = None  # true wheel base, m
     slip_sigma: float = 0.0          # relative error of each wheel's ground travel per tick
+    # Instead of slip: every tick the true pose moves by the wheels' exact arc plus white noise
+    # of covariance model_noise_scale * Q(Delta s, theta), Q the EKF's process noise
+    # (10.12-10.15, reference.ekf.process_noise) for the tick's Delta s (both wheels' travel).
+    # Off by default: every existing scenario keeps its slip model and its random stream.
+    model_noise: bool = False
+    model_noise_scale: float = 1.0
     accel_sigma: float = 0.05        # m/s^2
     gv: Sensor = dataclasses.field(default_factory=lambda: Sensor(False, 33))
     lv: Sensor = dataclasses.field(default_factory=lambda: Sensor(False, 40))
@@ -167,6 +191,9 @@ class Sim:
         self.pulses = np.zeros((B, 2))  # cumulative wheel rotation in pulses (float)
         self.spike = np.zeros(B, dtype=int)  # ticks of collision braking left
         self.spike_a = np.zeros(B)
+        if cfg.model_noise and cfg.slip_sigma:
+            raise ValueError("model_noise replaces wheel slip: give slip_sigma=0 with it")
+        self._pf = FloatParams.of(p) if cfg.model_noise else None  # Q's constants, as floats once
         self.hist = np.zeros((HISTORY, B, 3))
         self.hist[:] = np.stack([self.x, self.y, self.th], axis=1)
         self.tick = 0
@@ -250,7 +277,10 @@ class Sim:
         """(2.11) with the previous tick's setpoints; returns the refused-step mask."""
         wheel = np.stack([self.vl, self.vr], axis=1) * DT        # wheel rotation, m
         self.pulses += wheel * self.ppm                           # what the encoders count
-        ground = wheel * (1 + self.cfg.slip_sigma * self.rng.standard_normal((self.B, 2)))
+        if self.cfg.model_noise:
+            ground = wheel
+        else:
+            ground = wheel * (1 + self.cfg.slip_sigma * self.rng.standard_normal((self.B, 2)))
         d = ground.mean(axis=1)
         dth = (ground[:, 1] - ground[:, 0]) / self.a
         # exact arc of the centre over the step
@@ -260,6 +290,9 @@ class Sim:
         left = np.where(small, 0.0, d * (1 - np.cos(safe)) / safe)
         nx = self.x + fwd * np.cos(self.th) - left * np.sin(self.th)
         ny = self.y + fwd * np.sin(self.th) + left * np.cos(self.th)
+        nth = self.th + dth
+        if self.cfg.model_noise:
+            nx, ny, nth = self._model_noise(np.abs(wheel).sum(axis=1), nx, ny, nth)
         refused = (nx < self.r) | (nx > self.fx - self.r) | (ny < self.r) | (ny > self.fy - self.r)
         if self.obst.shape[1]:
             dist = np.hypot(nx[:, None] - self.obst[:, :, 0], ny[:, None] - self.obst[:, :, 1])
@@ -270,11 +303,23 @@ class Sim:
         self.spike_a = np.where(impact, np.minimum(v / 0.005, 19.0), self.spike_a)
         self.x = np.where(refused, self.x, nx)
         self.y = np.where(refused, self.y, ny)
-        self.th = np.where(refused, self.th, (self.th + dth) % (2 * math.pi))
+        self.th = np.where(refused, self.th, nth % (2 * math.pi))
         v_now = np.where(refused, 0.0, d / DT)
         self.acc = (v_now - self.v_prev) / DT
         self.v_prev = v_now
         return refused
+
+    def _model_noise(self, ds: np.ndarray, nx: np.ndarray, ny: np.ndarray,
+                     nth: np.ndarray) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+        """The pose after the tick's arc plus the EKF's own process noise: independent normal
+        deviations of variance f_x, f_y, f_theta (10.12-10.15, computed by the reference
+        model's process_noise, not restated here) for Delta s = ds (m, both wheels) at the
+        heading the tick started from, as the firmware takes theta_{k-1}.  A sum of such
+        per-tick deviations over a flush interval has the covariance the firmware adds at the
+        flush, up to the heading's change inside the interval."""
+        q = np.stack(process_noise(ds, self.th, self._pf, F64()), axis=1) * self.cfg.model_noise_scale
+        w = np.sqrt(q) * self.rng.standard_normal((self.B, 3))
+        return nx + w[:, 0], ny + w[:, 1], nth + w[:, 2]
 
     def _sense(self) -> np.ndarray:
         """Fill this tick's fw_inputs_t; returns the true poses behind global-vision fixes
@@ -299,7 +344,7 @@ class Sim:
             inp["compass_decideg"] = np.round(np.degrees(th % (2 * math.pi)) * 10).astype(int) % 3600
             inp["compass_new"] = keep
         if c.lv.enabled and t % c.lv.period_ms == 0:
-            lat = c.lv.latency_ms + self.rng.integers(-c.lv.jitter_ms, c.lv.jitter_ms + 1, B)
+            lat = c.lv.latency(self.rng, B)
             past = self.hist[(t - lat) % HISTORY, np.arange(B)]
             noisy = past + np.array(c.lv.sigma) * self.rng.standard_normal((B, 3))
             inp["lv_x_mm"] = np.clip(np.round(noisy[:, 0] * 1000), -32768, 32767)
@@ -325,7 +370,7 @@ class Sim:
         frame_len = 2 * (1 + 9)
         keep = self.rng.random(B) >= c.dropout
         done = t + -(-(self.tail - self.head + frame_len) // RADIO_BYTES_PER_TICK) - 1
-        lat = c.latency_ms + self.rng.integers(-c.jitter_ms, c.jitter_ms + 1, B)
+        lat = c.latency(self.rng, B)
         taken = done - lat
         noise = np.array(c.sigma) * self.rng.standard_normal((B, 3))
         keep &= (taken <= t) & (t - taken < HISTORY)

@@ -4,8 +4,11 @@
 #                                    committed seed corpus; crashes and hangs are saved to
 #                                    fuzz/radio_corpus/regressions/ and fail the target
 #   make fuzz-radio-corpus           regenerate the seed corpus (robust/gen_corpus.py)
-#   make soak TICKS=1000000          closed-loop run in the trapping build: invariants every
-#                                    tick, NEES against its chi-square bounds (docs/img/)
+#   make soak TICKS=1000000          closed-loop runs in the trapping build: the hostile soak
+#                                    (invariants every tick, NEES figures and recoveries) and
+#                                    the consistency run (truth with the filter's own noise,
+#                                    NEES against its chi-square bounds; TICKS/4 ticks x 64
+#                                    worlds unless SOAK_CONSISTENCY_TICKS/_WORLDS say otherwise)
 
 FUZZ_CC := clang
 ROBUST_DIR := $(CFG_DIR)/robust
@@ -57,8 +60,12 @@ fuzz-radio-corpus: $(SETUP_STAMP) $(CFG_HDR) ## regenerate the committed radio s
 # --- soak ------------------------------------------------------------------------------
 TICKS ?= 1000000
 SOAK_WORLDS ?= 4
-soak: $(SETUP_STAMP) $(san_DIR)/bind/.built ## closed-loop soak in the trapping build (TICKS=, SOAK_WORLDS=, SEED=)
+SOAK_CONSISTENCY_WORLDS ?= 64
+SOAK_CONSISTENCY_TICKS ?=
+soak: $(SETUP_STAMP) $(san_DIR)/bind/.built ## hostile soak + consistency run, trapping build (TICKS=, SOAK_WORLDS=, SEED=)
 	@nice -n 15 $(PY) -m robust.soak --ticks $(TICKS) --worlds $(SOAK_WORLDS) --seed $(or $(SEED),1) \
+	  --consistency-worlds $(SOAK_CONSISTENCY_WORLDS) \
+	  $(if $(SOAK_CONSISTENCY_TICKS),--consistency-ticks $(SOAK_CONSISTENCY_TICKS)) \
 	  --out $(TOP)/reports/robust --img $(TOP)/docs/img
 
 .PHONY: fuzz-radio fuzz-radio-build fuzz-radio-corpus soak

@@ -56,6 +56,12 @@ def gather() -> dict[str, Any]:
                                                "median_nees", "fraction_single_below_chi2_95",
                                                "bound_lo_full_window", "bound_hi_full_window")}
                      for k, v in nees.items()}}
+        c = soak.get("consistency")
+        if c:  # the model-conforming run: the one NEES figure that is a test
+            out["soak"]["consistency"] = {
+                "ticks": c.get("ticks"), "worlds": c.get("worlds"),
+                "invariant_violations": sum(c.get("violations", {}).values()),
+                "window_test": c.get("window_test"), "component_means": c.get("component_means")}
         out["sources"]["soak"] = "reports/robust/soak.json (make soak)"
     if mut:
         out["mutants"] = {k: mut.get(k) for k in ("total", "killed", "survived", "equivalent", "inconclusive",
@@ -107,6 +113,13 @@ def markdown(d: dict[str, Any]) -> str:
         for k, v in sk["nees"].items():
             lines.append(f"| {k} | {_fmt(v['samples'])} | {_fmt(v['windows'])} | {_fmt(v['fraction_inside'])} | "
                          f"{_fmt(v['mean_nees'])} | {_fmt(v['median_nees'])} | {_fmt(v['fraction_single_below_chi2_95'])} |")
+    ct = (sk or {}).get("consistency")
+    if ct and ct.get("window_test"):
+        w = ct["window_test"]
+        lines += ["", f"Consistency run (truth with the filter's own noise, {_fmt(ct['ticks'])} ticks x "
+                  f"{ct['worlds']} worlds): {w['inside']} of {w['windows']} ensemble windows inside the 95 % "
+                  f"bounds, binomial floor {w['floor']}: **{'passed' if w['passed'] else 'failed'}**, "
+                  f"mean NEES {_fmt(w['mean_nees'])} (3 if consistent)."]
     mu = d.get("mutants")
     lines.append("")
     if mu:

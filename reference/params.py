@@ -79,6 +79,37 @@ class Params:
         return mpmath.mpf(2) ** -self.cfg.bits(q_class)
 
 
+@dataclasses.dataclass(frozen=True)
+class FloatParams(Params):
+    """The same parameters with every value converted to float (int for i()) once, for the
+    float64 paths that evaluate the reference on every simulated tick (fuzz/sim.py's model
+    noise, robust/nees_diag.py's twins): there the mpf-to-float conversion of each constant
+    at each use took about a tenth of the run.  Values are those of Params, rounded to
+    double; not for the exact (MP) backend."""
+
+    def __post_init__(self) -> None:
+        object.__setattr__(self, "_cache", {})
+
+    @classmethod
+    def of(cls, p: Params) -> "FloatParams":
+        return cls(**{f.name: getattr(p, f.name) for f in dataclasses.fields(p)})
+
+    def _cached(self, key: tuple[str, str], f: Any) -> Any:
+        c = self._cache  # type: ignore[attr-defined]
+        if key not in c:
+            c[key] = f()
+        return c[key]
+
+    def v(self, name: str) -> Any:
+        return self._cached(("v", name), lambda: float(super(FloatParams, self).v(name)))
+
+    def i(self, name: str) -> int:
+        return self._cached(("i", name), lambda: super(FloatParams, self).i(name))
+
+    def rng(self, name: str) -> tuple[Any, Any]:
+        return self._cached(("rng", name), lambda: tuple(float(v) for v in super(FloatParams, self).rng(name)))
+
+
 @lru_cache(maxsize=None)
 def params(cfg_pairs: tuple[str, ...] = (), nominal_odometry: bool | None = None,
            quantized: bool = False) -> Params:

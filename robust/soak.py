@@ -1,11 +1,13 @@
-"""The long closed-loop soak (issue 6, part 2; docs/robustness.md).
+"""The long closed-loop soak and the filter-consistency run (issue 6, part 2; docs/robustness.md).
 
     python -m robust.soak --ticks 1000000 --worlds 4 --seed 1 --out reports/robust --img docs/img
 
-B worlds of the closed-loop simulator (fuzz/sim.py) run TICKS ticks each against the firmware
-built with ASan + UBSan, trapping on signed overflow and every other undefined behaviour, and
-with IQP_CHECKED (every wrapping IQ narrowing aborts): the "san" variant of mk/build.mk.  The
-process re-executes itself with libasan preloaded.  What the worlds see:
+Two runs, both against the firmware built with ASan + UBSan, trapping on signed overflow and
+every other undefined behaviour, and with IQP_CHECKED (every wrapping IQ narrowing aborts): the
+"san" variant of mk/build.mk.  The process re-executes itself with libasan preloaded.
+
+**The hostile soak** (`--ticks` x `--worlds`): B worlds of the closed-loop simulator
+(fuzz/sim.py) with
 
 * random commands every 0.5-6 s: go to (with and without VFH+), wheel speeds (into walls and
   obstacles: collisions), square drive, odometry runs, stop, latency test, sensor use,
@@ -23,17 +25,36 @@ is 1): no trap (the process would abort), P's diagonal in [0, K_P_MAX] and its o
 in [-K_P_MAX, K_P_MAX] (P is stored as its 6 upper-triangle elements, so symmetric by
 representation; its smallest eigenvalue is recorded), heading in [0, ANGLE_TURN), position
 within POSE_X/POSE_Y, and no lost command: every intact frame that reaches an idle decoder is
-accepted at the tick of its last byte, and nothing else is.
+accepted at the tick of its last byte, and nothing else is.  Its truth leaves the filter's
+model on purpose (wheel slip instead of the process noise of 10.12-10.15, steps refused at
+walls while the wheels spin), so its NEES is reported, not tested: the quiet samples, and how
+long the NEES takes to return inside the 99 % chi-square(3) bound after a wall push, a reset
+or a relocalisation.
 
-Filter consistency: every SAMPLE_TICKS ticks the NEES e' P^-1 e (e = estimate - true pose,
-heading wrapped) of each world; over sliding windows of WINDOW samples pooled over the worlds,
-the sum is chi-square with 3 * WINDOW * B degrees of freedom if the filter is consistent and
-the samples independent; the fraction of windows inside the two-sided 95 % bounds is the
-figure, plotted to docs/img/soak_nees.png with the table in reports/robust/soak.{json,md}.
+**The consistency run** (`--consistency-ticks` x `--consistency-worlds`): the one setting in
+which chi-square bounds on the NEES mean something (Bar-Shalom, Li, Kirubarajan, "Estimation
+with Applications to Tracking and Navigation", 5.4.2): a truth that follows the filter's own
+model.  The sim's `model_noise` moves the true pose by the odometry's arc plus white noise of
+exactly the EKF's Q (the thesis's calibrated odometry error, 10.12-10.15); the vision and
+compass noise are the R the firmware uses, and the latency error is +-jitter, whose variance
+is the firmware's latency widening of R (10.6).  The worlds drive go-to commands with VFH+
+inside the field (no wall contact: every refused step is counted and reported), with 10 %
+dropouts, and start with an error drawn from the initial P.  The worlds are independent by
+construction, so at each sample time the mean NEES over the B worlds is chi-square with 3 B
+degrees of freedom divided by B when the filter is consistent; samples are taken SPACING_TICKS
+apart, beyond the decorrelation time measured in this run (the autocorrelation is reported),
+so successive windows are nearly independent and the count of windows inside the two-sided
+95 % bounds is binomial(n, 0.95).  The same test is applied to sliding windows of WINDOW
+sample times pooled over the worlds (3 WINDOW B degrees of freedom, more power).
+
+The analysis (`analyse`, `recovery`, the plots) runs afterwards, outside the sanitizer, and is
+the same code for both runs; reports/robust/soak.{json,md}, docs/img/soak_nees.png (hostile)
+and docs/img/soak_consistency.png.
 """
 from __future__ import annotations
 
 import argparse
+import dataclasses
 import json
 import math
 import os
@@ -47,13 +68,22 @@ from typing import Any
 import numpy as np
 
 TOP = Path(__file__).resolve().parents[1]
-SAMPLE_TICKS = 500    # NEES sampled every 0.5 s (the lag-1 autocorrelation is measured and reported)
-WINDOW = 20           # samples per sliding window: 10 s
-QUIET_TICKS = 3000    # "clean" samples: no refused step, encoder glitch or reset in the last 3 s
-CONFIDENCE = 0.95     # two-sided
-IDLE = b"\x00\x00"    # a UART break: violations, the decoder is idle after them (radio.h)
+SAMPLE_TICKS = 100     # NEES recorded every 0.1 s: fine enough to time a recovery
+# Spacing of the samples the chi-square tests use: beyond the decorrelation time of the NEES
+# in the consistency run (measured there: autocorrelation 0.27 at 1 s, 0.08 at 2 s, 0.00 at
+# 5 s; the run reports it at these lags, so a change shows).
+SPACING_TICKS = 2000
+WINDOW = 10            # sample times per sliding window (20 s), pooled over the worlds
+QUIET_TICKS = 3000     # "quiet" samples: no refused step, encoder glitch or reset in the last 3 s
+CONFIDENCE = 0.95      # two-sided window test
+RECOVERY_CONFIDENCE = 0.99  # one-sided bound of a single NEES that counts as "recovered"
+PUSH_GAP_TICKS = 500   # refused steps less than 0.5 s apart belong to one wall push
+INIT_VAR = (1e-4, 3e-4)  # start covariance: position m^2, heading rad^2
+DROPOUT = 0.10         # share of the compass, local and global vision fixes that are lost
+IDLE = b"\x00\x00"     # a UART break: violations, the decoder is idle after them (radio.h)
 FRAME_BYTES = 20
 MAX_LISTED = 20
+ACF_LAGS_TICKS = (100, 200, 500, 1000, 2000, 5000)
 
 
 def asan_env() -> dict[str, str]:
@@ -66,20 +96,108 @@ def asan_env() -> dict[str, str]:
     return env
 
 
-class Soak:
-    """The worlds, their traffic, and the per-tick checks."""
+class Worlds:
+    """What both runs share: the simulator's B worlds, the per-tick state invariants, the
+    start error drawn from the initial covariance, and the NEES."""
 
-    def __init__(self, fw: Any, p: Any, worlds: int, seed: int, variant: str) -> None:
+    def __init__(self, fw: Any, p: Any, sim: Any, rng: np.random.Generator) -> None:
+        self.fw, self.p, self.sim, self.rng = fw, p, sim, rng
+        self.B = sim.B
+        self.state = sim.fw_view
+        self.qp, self.qa, self.qc = fw.bits("POS"), fw.bits("ANGLE"), fw.bits("COV")
+        self.turn = 2 * fw.k("angle_half")
+        self.pmax = fw.k("p_max")
+        self.pose_x, self.pose_y = fw.range("POSE_X"), fw.range("POSE_Y")
+        self.m_per_pulse = (float(p.m_per_pulse_l), float(p.m_per_pulse_r))
+        self.violations: dict[str, int] = {}
+        self.listed: list[str] = []
+
+    def start_with_error(self, k: int) -> None:
+        """fw_init of world k at the true pose plus an error drawn from the initial P, so that
+        the filter starts consistent (what was queued for the robot is lost with it)."""
+        fw, sim = self.fw, self.sim
+        sd = np.sqrt([INIT_VAR[0], INIT_VAR[0], INIT_VAR[1]])
+        e = self.rng.standard_normal(3) * sd
+        x = float(np.clip(sim.x[k] + e[0], 0.0, sim.fx))
+        y = float(np.clip(sim.y[k] + e[1], 0.0, sim.fy))
+        t0 = fw.lib.angle_normalize(int(round((sim.th[k] + e[2]) * 2 ** self.qa)))
+        pose = fw.ffi.new("pose_t *", {"x_m": int(round(x * 2 ** self.qp)),
+                                        "y_m": int(round(y * 2 ** self.qp)), "theta": t0})
+        fw.lib.fw_init(sim.fw_state + k, pose, int(INIT_VAR[0] * 2 ** self.qc),
+                       int(INIT_VAR[1] * 2 ** self.qc))
+        sim.head[k] = sim.tail[k]  # the UART restarts empty (global-vision truths in flight go stale, unused)
+
+    def _violation(self, what: str, t: int, k: int, detail: str = "") -> None:
+        self.violations[what] = self.violations.get(what, 0) + 1
+        if len(self.listed) < MAX_LISTED:
+            self.listed.append(f"tick {t} world {k}: {what} {detail}")
+
+    def check_state(self, t: int) -> None:
+        """The invariants of the EKF state: P's entries in range, heading and position."""
+        e = self.state["ekf"]
+        p = e["p"]
+        diag = np.stack([p["xx"], p["yy"], p["tt"]], axis=1)
+        off = np.stack([p["xy"], p["xt"], p["yt"]], axis=1)
+        x = e["x"]
+        bad = {
+            "P diagonal outside [0, P_MAX]": ((diag < 0) | (diag > self.pmax)).any(axis=1),
+            "P off-diagonal outside [-P_MAX, P_MAX]": (np.abs(off) > self.pmax).any(axis=1),
+            "heading outside [0, 2 pi)": (x["theta"] < 0) | (x["theta"] >= self.turn),
+            "position outside POSE_X/POSE_Y": ((x["x_m"] < self.pose_x[0]) | (x["x_m"] > self.pose_x[1]) |
+                                               (x["y_m"] < self.pose_y[0]) | (x["y_m"] > self.pose_y[1])),
+        }
+        for what, m in bad.items():
+            for k in np.flatnonzero(m):
+                self._violation(what, t, int(k))
+
+    def nees(self) -> dict[str, np.ndarray]:
+        """Per world, now: the NEES e' P^-1 e (e = estimate - true pose, heading wrapped to
+        [-pi, pi)), the same with the process noise the firmware has accumulated but not yet
+        flushed into P added (a diagnosis of the flush of 10.5), each component's e_i^2 / P_ii,
+        and P's smallest eigenvalue in LSB of Q_COV (all float64)."""
+        from reference.backend import F64
+        from reference.ekf import process_noise
+
+        e = self.state["ekf"]
+        x, p = e["x"], e["p"]
+        s = self.sim
+        th = x["theta"] / 2.0 ** self.qa
+        ex = x["x_m"] / 2.0 ** self.qp - s.x
+        ey = x["y_m"] / 2.0 ** self.qp - s.y
+        et = (th - s.th + math.pi) % (2 * math.pi) - math.pi
+        err = np.stack([ex, ey, et], axis=1)
+        c = 2.0 ** self.qc
+        P = np.empty((self.B, 3, 3))
+        P[:, 0, 0], P[:, 1, 1], P[:, 2, 2] = p["xx"] / c, p["yy"] / c, p["tt"] / c
+        P[:, 0, 1] = P[:, 1, 0] = p["xy"] / c
+        P[:, 0, 2] = P[:, 2, 0] = p["xt"] / c
+        P[:, 1, 2] = P[:, 2, 1] = p["yt"] / c
+        ds = e["noise_pulses_l"] * self.m_per_pulse[0] + e["noise_pulses_r"] * self.m_per_pulse[1]
+        Pf = P.copy()
+        for i, q in enumerate(process_noise(ds, th, self.p, F64())):
+            Pf[:, i, i] += q
+
+        def quad(M: np.ndarray) -> np.ndarray:
+            return np.einsum("bi,bi->b", err, np.linalg.solve(M, err[:, :, None])[:, :, 0])
+
+        comp = err ** 2 / np.stack([P[:, 0, 0], P[:, 1, 1], P[:, 2, 2]], axis=1)
+        return {"nees": quad(P), "nees_flushed": quad(Pf), "components": comp,
+                "min_eig": np.linalg.eigvalsh(P)[:, 0] * c}
+
+
+class Soak(Worlds):
+    """The hostile worlds, their traffic, and the per-tick checks."""
+
+    def __init__(self, fw: Any, p: Any, worlds: int, seed: int) -> None:
         from fuzz.sim import Sim, SimConfig, default_sensors
         from reference import radio as rr
 
-        self.fw, self.p, self.B, self.rr = fw, p, worlds, rr
-        self.rng = np.random.default_rng(seed)
+        self.rr = rr
+        rng = np.random.default_rng(seed)
         s = default_sensors(p)
         for k in ("gv", "lv", "compass"):
-            s[k].dropout = 0.10
+            s[k].dropout = DROPOUT
         cfg = SimConfig(slip_sigma=0.02, gv=s["gv"], compass=s["compass"], lv=s["lv"])
-        rng = self.rng
         B = worlds
         starts = np.column_stack([rng.uniform(0.4, 1.8, B), rng.uniform(0.4, 1.4, B),
                                   rng.uniform(0, 2 * math.pi, B)])
@@ -91,7 +209,6 @@ class Soak:
                 if math.hypot(*(o - starts[k, :2])) > 0.3:
                     obst[k, i] = o
                     i += 1
-        self.init_var = (1e-4, 3e-4)
         self.last_event = np.full(B, -10**9, dtype=np.int64)  # last refused step, glitch or reset
         soak = self
 
@@ -104,25 +221,18 @@ class Soak:
                 soak._after_sense(tail)
                 return gvt
 
-        self.sim = SoakSim(fw, p, cfg, starts, obstacles=obst, seed=seed, init_var=self.init_var)
-        self.state = self.sim.fw_view
+        super().__init__(fw, p, SoakSim(fw, p, cfg, starts, obstacles=obst, seed=seed, init_var=INIT_VAR), rng)
         # radio bookkeeping per world: the stream index (Sim.tail / Sim.head) at which each
         # tracked frame ends, and whether it reaches an idle decoder
         self.frames: list[deque[tuple[int, bool]]] = [deque() for _ in range(B)]  # (end, protected)
         self.accepted_base = np.zeros(B, dtype=np.int64)
         self.next_cmd = rng.integers(200, 2000, B)
         self.next_reset = rng.integers(50_000, 350_000, B)
-        self.qp, self.qa, self.qc = fw.bits("POS"), fw.bits("ANGLE"), fw.bits("COV")
-        self.turn = 2 * fw.k("angle_half")
-        self.pmax = fw.k("p_max")
-        self.pose_x, self.pose_y = fw.range("POSE_X"), fw.range("POSE_Y")
         self.counts: dict[str, int] = dict.fromkeys(
             ("commands", "garbage_bursts", "truncated_frames", "resets", "compass_garbage",
              "lv_garbage", "accel_garbage", "encoder_glitches", "frames_checked", "lost_commands",
              "phantom_commands", "collision_ticks"), 0)
-        self.violations: dict[str, int] = {}
-        self.listed: list[str] = []
-        self.min_eig = math.inf
+        self.reset_ticks: list[tuple[int, int]] = []  # (world, tick)
         self.sim.send_obstacles()  # frames back to back from stream index 0
         for k in range(B):
             assert self.sim.tail[k] % FRAME_BYTES == 0
@@ -181,22 +291,12 @@ class Soak:
             self._queue(k, prefix + IDLE + self._random_command(k))
 
     def reset(self, k: int) -> None:
-        """fw_init mid-command at the true pose plus a start error drawn from the initial P.
-        What was still queued for the robot is lost with it (the UART restarts empty)."""
-        fw, sim = self.fw, self.sim
-        sd = np.sqrt([self.init_var[0], self.init_var[0], self.init_var[1]])
-        e = self.rng.standard_normal(3) * sd
-        x = float(np.clip(sim.x[k] + e[0], 0.0, sim.fx))
-        y = float(np.clip(sim.y[k] + e[1], 0.0, sim.fy))
-        t0 = fw.lib.angle_normalize(int(round((sim.th[k] + e[2]) * 2 ** self.qa)))
-        pose = fw.ffi.new("pose_t *", {"x_m": int(round(x * 2 ** self.qp)),
-                                        "y_m": int(round(y * 2 ** self.qp)), "theta": t0})
-        fw.lib.fw_init(sim.fw_state + k, pose, int(self.init_var[0] * 2 ** self.qc),
-                       int(self.init_var[1] * 2 ** self.qc))
-        sim.head[k] = sim.tail[k]  # the queue is lost (global-vision truths in flight go stale, unused)
+        """A firmware reset mid-command (Worlds.start_with_error); the radio tracking restarts."""
+        self.start_with_error(k)
         self.frames[k].clear()
         self.accepted_base[k] = 0
-        self.last_event[k] = sim.tick
+        self.last_event[k] = self.sim.tick
+        self.reset_ticks.append((k, self.sim.tick))
         self.counts["resets"] += 1
 
     def _after_sense(self, tail: np.ndarray) -> None:
@@ -230,30 +330,10 @@ class Soak:
             self.counts["encoder_glitches"] += int(m.sum())
 
     # --- checks -----------------------------------------------------------------------------
-    def _violation(self, what: str, t: int, k: int, detail: str = "") -> None:
-        self.violations[what] = self.violations.get(what, 0) + 1
-        if len(self.listed) < MAX_LISTED:
-            self.listed.append(f"tick {t} world {k}: {what} {detail}")
-
     def check(self, t: int) -> None:
-        st = self.state
-        e = st["ekf"]
-        p = e["p"]
-        diag = np.stack([p["xx"], p["yy"], p["tt"]], axis=1)
-        off = np.stack([p["xy"], p["xt"], p["yt"]], axis=1)
-        x = e["x"]
-        bad = {
-            "P diagonal outside [0, P_MAX]": ((diag < 0) | (diag > self.pmax)).any(axis=1),
-            "P off-diagonal outside [-P_MAX, P_MAX]": (np.abs(off) > self.pmax).any(axis=1),
-            "heading outside [0, 2 pi)": (x["theta"] < 0) | (x["theta"] >= self.turn),
-            "position outside POSE_X/POSE_Y": ((x["x_m"] < self.pose_x[0]) | (x["x_m"] > self.pose_x[1]) |
-                                               (x["y_m"] < self.pose_y[0]) | (x["y_m"] > self.pose_y[1])),
-        }
-        for what, m in bad.items():
-            for k in np.flatnonzero(m):
-                self._violation(what, t, int(k))
-        # radio: frames whose last byte was fed this tick
-        acc = st["radio"]["count"][:, 0].astype(np.int64)
+        """The state invariants, and the radio: frames whose last byte was fed this tick."""
+        self.check_state(t)
+        acc = self.state["radio"]["count"][:, 0].astype(np.int64)
         fed = self.sim.head
         for k in range(self.B):
             done = 0
@@ -271,215 +351,568 @@ class Soak:
                 self.counts["phantom_commands"] += got - done
                 self._violation("phantom command", t, k, f"(accepted {got}, {done} frames ended)")
 
-    def nees(self) -> tuple[np.ndarray, np.ndarray]:
-        """NEES of every world now and the smallest eigenvalue of each P (both float64)."""
-        e = self.state["ekf"]
-        x, p = e["x"], e["p"]
-        s = self.sim
-        ex = x["x_m"] / 2.0 ** self.qp - s.x
-        ey = x["y_m"] / 2.0 ** self.qp - s.y
-        et = (x["theta"] / 2.0 ** self.qa - s.th + math.pi) % (2 * math.pi) - math.pi
-        err = np.stack([ex, ey, et], axis=1)
-        c = 2.0 ** self.qc
-        P = np.empty((self.B, 3, 3))
-        P[:, 0, 0], P[:, 1, 1], P[:, 2, 2] = p["xx"] / c, p["yy"] / c, p["tt"] / c
-        P[:, 0, 1] = P[:, 1, 0] = p["xy"] / c
-        P[:, 0, 2] = P[:, 2, 0] = p["xt"] / c
-        P[:, 1, 2] = P[:, 2, 1] = p["yt"] / c
-        eig = np.linalg.eigvalsh(P)[:, 0]
-        sol = np.linalg.solve(P, err[:, :, None])[:, :, 0]
-        return np.einsum("bi,bi->b", err, sol), eig * c  # eigenvalue in LSB of Q_COV
+
+class Consistency(Worlds):
+    """Worlds whose truth follows the filter's model (fuzz.sim's model_noise, sensor noise
+    equal to R, latency error of the widening's variance), driving go-to commands with VFH+
+    inside the field.  vision_scale and process_scale seed an inconsistency: the truth's vision
+    noise (standard deviation) and process noise (covariance) times that factor, while the
+    firmware keeps its R and Q."""
+
+    def __init__(self, fw: Any, p: Any, worlds: int, seed: int, vision_scale: float = 1.0,
+                 process_scale: float = 1.0, local_vision: bool = True) -> None:
+        from fuzz.sim import Sim, SimConfig, default_sensors
+
+        rng = np.random.default_rng(seed)
+        s = default_sensors(p)
+        for k in ("gv", "lv", "compass"):
+            scale = vision_scale if k != "compass" else 1.0
+            s[k] = dataclasses.replace(s[k], dropout=DROPOUT, jitter_dist="extremes",
+                                       sigma=tuple(scale * v for v in s[k].sigma))
+        s["lv"].enabled = local_vision  # off only in robust/nees_diag.py's decomposition
+        cfg = SimConfig(model_noise=True, model_noise_scale=process_scale, gv=s["gv"],
+                        compass=s["compass"], lv=s["lv"])
+        B = worlds
+        self.margin = 0.4  # go-to targets and starts this far from the walls
+        f = lambda n: float(p.v(n))  # noqa: E731
+        self.box = (self.margin, f("field_x") - self.margin, self.margin, f("field_y") - self.margin)
+        starts = np.column_stack([rng.uniform(self.box[0], self.box[1], B), rng.uniform(self.box[2], self.box[3], B),
+                                  rng.uniform(0, 2 * math.pi, B)])
+        super().__init__(fw, p, Sim(fw, p, cfg, starts, seed=seed + 1, init_var=INIT_VAR), rng)
+        for k in range(B):
+            self.start_with_error(k)
+        self.next_cmd = rng.integers(0, 1000, B)
+        self.commands = 0
+
+    def traffic(self, t: int) -> None:
+        """A new go-to target (with VFH+) every 1-5 s: the robots keep moving, so the process
+        noise keeps entering, and turn in place at each end."""
+        rng, (x0, x1, y0, y1) = self.rng, self.box
+        for k in np.flatnonzero(t >= self.next_cmd):
+            self.sim.send(4, [int(k)], x_mm=int(rng.uniform(x0, x1) * 1000), y_mm=int(rng.uniform(y0, y1) * 1000),
+                          theta_decideg=int(rng.integers(0, 3600)), avoid=1)
+            self.next_cmd[k] = t + int(rng.integers(1000, 5000))
+            self.commands += 1
 
 
-def analyse(nees: np.ndarray, mask: np.ndarray | None = None) -> dict[str, Any]:
-    """Sliding-window chi-square test of the NEES samples (S, B), pooled over the worlds;
-    with a mask, only the masked samples count (a window needs WINDOW of them)."""
-    from scipy import stats
+class Sampler:
+    """The NEES rows of a run, every SAMPLE_TICKS ticks."""
 
-    S, B = nees.shape
-    m = np.ones_like(nees, dtype=bool) if mask is None else mask.astype(bool)
-    ker = np.ones(WINDOW)
-    cnt = np.convolve(m.sum(axis=1), ker, mode="valid") if S >= WINDOW else np.zeros(0)
-    tot = np.convolve(np.where(m, nees, 0).sum(axis=1), ker, mode="valid") if S >= WINDOW else np.zeros(0)
-    ok = cnt >= WINDOW
-    cnt, tot = cnt[ok], tot[ok]
-    mean = tot / np.maximum(cnt, 1)
-    lo = stats.chi2.ppf((1 - CONFIDENCE) / 2, 3 * cnt) / np.maximum(cnt, 1)
-    hi = stats.chi2.ppf(1 - (1 - CONFIDENCE) / 2, 3 * cnt) / np.maximum(cnt, 1)
-    inside = (mean >= lo) & (mean <= hi)
-    v = nees[m]
-    ac = []
-    for b in range(B):  # lag-1 autocorrelation over consecutive masked samples
-        pair = m[:-1, b] & m[1:, b]
-        if pair.sum() > 2:
-            ac.append(float(np.corrcoef(nees[:-1, b][pair], nees[1:, b][pair])[0, 1]))
-    full = 3 * WINDOW * B
-    return {"samples": int(v.size), "sample_ticks": SAMPLE_TICKS, "window_samples": WINDOW,
-            "confidence": CONFIDENCE, "dof_full_window": full,
-            "bound_lo_full_window": float(stats.chi2.ppf((1 - CONFIDENCE) / 2, full) / (WINDOW * B)),
-            "bound_hi_full_window": float(stats.chi2.ppf(1 - (1 - CONFIDENCE) / 2, full) / (WINDOW * B)),
-            "windows": int(mean.size), "windows_inside": int(inside.sum()),
-            "fraction_inside": float(inside.mean()) if mean.size else None,
-            "windows_above": int((mean > hi).sum()), "windows_below": int((mean < lo).sum()),
-            "mean_nees": float(v.mean()) if v.size else None,
-            "median_nees": float(np.median(v)) if v.size else None,
-            "fraction_single_below_chi2_95": float((v <= stats.chi2.ppf(CONFIDENCE, 3)).mean()) if v.size else None,
-            "lag1_autocorrelation": ac, "window_means": mean, "window_lo": lo, "window_hi": hi,
-            "window_index": np.flatnonzero(ok)}
+    def __init__(self) -> None:
+        self.rows: dict[str, list[np.ndarray]] = {"nees": [], "nees_flushed": [], "components": []}
+        self.min_eig = math.inf
+
+    def take(self, w: Worlds) -> None:
+        n = w.nees()
+        for k in self.rows:
+            self.rows[k].append(n[k])
+        self.min_eig = min(self.min_eig, float(n["min_eig"].min()))
+
+    def arrays(self, worlds: int) -> dict[str, np.ndarray]:
+        return {k: np.array(v) if v else np.zeros((0, worlds) + ((3,) if k == "components" else ()))
+                for k, v in self.rows.items()}
 
 
-def plot(runs: dict[str, dict[str, Any]], nees: np.ndarray, path: Path) -> None:
-    import matplotlib
-    matplotlib.use("Agg")
-    import matplotlib.pyplot as plt
-    from scipy import stats
-
-    fig, ax = plt.subplots(1, 2, figsize=(12, 4.2), gridspec_kw={"width_ratios": [2.2, 1]})
-    for (name, a), col in zip(runs.items(), ("C0", "C2")):
-        if not a.get("windows"):
-            continue
-        t = (a["window_index"] + a["window_samples"]) * a["sample_ticks"] / 1000.0
-        ax[0].plot(t, a["window_means"], lw=0.6, color=col,
-                   label=f"{name}: {a['fraction_inside']:.1%} of windows inside")
-    a = runs["all samples"]
-    ax[0].axhline(a["bound_lo_full_window"], color="C3", ls="--", lw=1,
-                  label=f"{a['confidence']:.0%} chi-square bounds ({a['window_samples']} samples x {nees.shape[1]} worlds)")
-    ax[0].axhline(a["bound_hi_full_window"], color="C3", ls="--", lw=1)
-    ax[0].axhline(3, color="k", lw=0.5)
-    ax[0].set_yscale("log")
-    ax[0].set_xlabel("time, s")
-    ax[0].set_ylabel("window mean of the NEES (3 states)")
-    ax[0].set_title("soak: filter consistency over sliding windows")
-    ax[0].legend(loc="upper right", fontsize=8)
-    # histogram of log10(NEES) against the chi-square(3) density of log10 of a chi-square(3) variable
-    u = np.log10(np.clip(nees.ravel(), 1e-6, None))
-    ax[1].hist(u, bins=np.linspace(-4, max(3.0, u.max() + 0.1), 90), density=True, alpha=0.6,
-               label="log10 NEES, all samples")
-    us = np.linspace(-4, 3, 400)
-    ax[1].plot(us, stats.chi2.pdf(10 ** us, 3) * 10 ** us * math.log(10), "k", lw=1,
-               label="chi-square(3)")
-    ax[1].set_xlabel("log10 NEES")
-    ax[1].legend(fontsize=8)
-    fig.tight_layout()
-    path.parent.mkdir(parents=True, exist_ok=True)
-    fig.savefig(path, dpi=110)
-    plt.close(fig)
+def _progress(name: str, t: int, ticks: int, worlds: int, t0: float, violations: int) -> None:
+    el = time.monotonic() - t0
+    print(f"{name}: {t + 1:>9}/{ticks} ticks x {worlds} worlds, {el:7.0f} s, "
+          f"ETA {el / (t + 1) * (ticks - t - 1):6.0f} s, violations {violations}", flush=True)
 
 
-def run(ticks: int, worlds: int, seed: int, variant: str = "san",
-        progress: bool = True) -> dict[str, Any]:
+def run(ticks: int, worlds: int, seed: int, variant: str = "san", progress: bool = True,
+        cfg_pairs: tuple[str, ...] = ()) -> dict[str, Any]:
+    """The hostile soak; raw results (the arrays are analysed by write_report)."""
     from iqp.binding import load
     from reference.params import params
 
-    fw = load(variant=variant)
-    soak = Soak(fw, params(), worlds, seed, variant)
-    nees_rows: list[np.ndarray] = []
+    fw = load(list(cfg_pairs), variant=variant)
+    soak = Soak(fw, params(cfg_pairs), worlds, seed)
+    smp = Sampler()
     quiet_rows: list[np.ndarray] = []
-    min_eig = math.inf
-    t0 = time.monotonic()
+    # unmodelled episodes: wall pushes (runs of refused steps), relocalisations
+    push_start = np.full(worlds, -1, dtype=np.int64)
+    last_refused = np.full(worlds, -10**9, dtype=np.int64)
+    pushes: list[tuple[int, int, int]] = []  # (world, first refused tick, last refused tick)
+    relocs: list[tuple[int, int]] = []
+    reloc_prev = soak.state["ekf"]["stats"]["relocalisations"].astype(np.int64)
+    t0, c0 = time.monotonic(), time.process_time()
     step = max(ticks // 20, 1)
     for t in range(ticks):
         soak.traffic(t)
         refused, _ = soak.sim.step(trace=False)
         soak.counts["collision_ticks"] += int(refused.sum())
         soak.last_event[refused] = t
+        start = refused & (push_start < 0)
+        push_start[start] = t
+        last_refused[refused] = t
+        for k in np.flatnonzero((push_start >= 0) & (t - last_refused >= PUSH_GAP_TICKS)):
+            pushes.append((int(k), int(push_start[k]), int(last_refused[k])))
+            push_start[k] = -1
+        rl = soak.state["ekf"]["stats"]["relocalisations"].astype(np.int64)
+        for k in np.flatnonzero(rl > reloc_prev):  # a reset sets the counter back to 0
+            relocs.append((int(k), t))
+        reloc_prev = rl
         soak.check(t)
         if (t + 1) % SAMPLE_TICKS == 0:
-            n, eig = soak.nees()
-            nees_rows.append(n)
+            smp.take(soak)
             quiet_rows.append(t - soak.last_event > QUIET_TICKS)
-            min_eig = min(min_eig, float(eig.min()))
         if progress and (t + 1) % step == 0:
-            el = time.monotonic() - t0
-            print(f"soak: {t + 1:>9}/{ticks} ticks x {worlds} worlds, {el:7.0f} s, "
-                  f"ETA {el / (t + 1) * (ticks - t - 1):6.0f} s, violations {sum(soak.violations.values())}",
-                  flush=True)
-    wall = time.monotonic() - t0
-    nees = np.array(nees_rows) if nees_rows else np.zeros((0, worlds))
+            _progress("soak", t, ticks, worlds, t0, sum(soak.violations.values()))
+    for k in np.flatnonzero(push_start >= 0):  # still pushing at the end
+        pushes.append((int(k), int(push_start[k]), int(last_refused[k])))
+    wall, cpu = time.monotonic() - t0, time.process_time() - c0
     fw_counts = soak.state["counts"]["count"].sum(axis=0).tolist()
     radio = soak.state["radio"]["count"].sum(axis=0).tolist()
     ekf_stats = {k: int(soak.state["ekf"]["stats"][k].sum()) for k in soak.state["ekf"]["stats"].dtype.names}
-    return {"ticks": ticks, "worlds": worlds, "seed": seed, "variant": variant,
-            "wall_seconds": round(wall, 1), "us_per_tick": round(wall / max(ticks, 1) * 1e6, 1),
+    push_ticks = sum(e - s + 1 for _, s, e in pushes)
+    return {"ticks": ticks, "worlds": worlds, "seed": seed, "variant": variant, "cfg": list(cfg_pairs),
+            "wall_seconds": round(wall, 1), "cpu_seconds": round(cpu, 1),
+            "us_per_tick": round(wall / max(ticks, 1) * 1e6, 1),
             "violations": soak.violations, "violations_listed": soak.listed,
             "clean": not soak.violations, "events": soak.counts,
-            "min_P_eigenvalue_lsb": min_eig,
+            "refused_fraction": soak.counts["collision_ticks"] / max(ticks * worlds, 1),
+            "push_fraction": push_ticks / max(ticks * worlds, 1),
+            "min_P_eigenvalue_lsb": smp.min_eig,
             "fw_counts_since_last_reset": fw_counts, "radio_counts_since_last_reset": radio,
-            "ekf_stats_since_last_reset": ekf_stats, "nees": nees,
+            "ekf_stats_since_last_reset": ekf_stats,
+            "episodes": {"push": pushes, "reset": soak.reset_ticks, "relocalisation": relocs},
+            **smp.arrays(worlds),
             "quiet": np.array(quiet_rows) if quiet_rows else np.zeros((0, worlds), dtype=bool)}
 
 
-def write_report(r: dict[str, Any], out: Path, img: Path | None) -> dict[str, Any]:
+def run_consistency(ticks: int, worlds: int, seed: int, variant: str = "san", progress: bool = True,
+                    vision_scale: float = 1.0, process_scale: float = 1.0,
+                    cfg_pairs: tuple[str, ...] = ()) -> dict[str, Any]:
+    """The model-conforming run; raw results (analysed by consistency_report)."""
+    from iqp.binding import load
+    from reference.params import params
+
+    fw = load(list(cfg_pairs), variant=variant)
+    w = Consistency(fw, params(cfg_pairs), worlds, seed, vision_scale, process_scale)
+    smp = Sampler()
+    refused_ticks = 0
+    t0, c0 = time.monotonic(), time.process_time()
+    step = max(ticks // 10, 1)
+    for t in range(ticks):
+        w.traffic(t)
+        refused, _ = w.sim.step(trace=False)
+        refused_ticks += int(refused.sum())
+        w.check_state(t)
+        if (t + 1) % SAMPLE_TICKS == 0:
+            smp.take(w)
+        if progress and (t + 1) % step == 0:
+            _progress("consistency", t, ticks, worlds, t0, sum(w.violations.values()))
+    wall, cpu = time.monotonic() - t0, time.process_time() - c0
+    ekf_stats = {k: int(w.state["ekf"]["stats"][k].sum()) for k in w.state["ekf"]["stats"].dtype.names}
+    return {"ticks": ticks, "worlds": worlds, "seed": seed, "variant": variant, "cfg": list(cfg_pairs),
+            "vision_scale": vision_scale, "process_scale": process_scale,
+            "wall_seconds": round(wall, 1), "cpu_seconds": round(cpu, 1),
+            "us_per_tick": round(wall / max(ticks, 1) * 1e6, 1),
+            "violations": w.violations, "violations_listed": w.listed, "clean": not w.violations,
+            "commands": w.commands, "refused_ticks": refused_ticks,
+            "refused_fraction": refused_ticks / max(ticks * worlds, 1),
+            "min_P_eigenvalue_lsb": smp.min_eig, "ekf_stats": ekf_stats, **smp.arrays(worlds)}
+
+
+# --- analysis (outside the sanitizer; the same code for both runs) ------------------------------
+
+def autocorrelation(nees: np.ndarray, lag: int, mask: np.ndarray | None = None) -> list[float]:
+    """Per world, the correlation of the samples (S, B) with the ones `lag` samples later,
+    over the pairs whose both samples are masked."""
+    m = np.ones_like(nees, dtype=bool) if mask is None else mask.astype(bool)
+    out = []
+    if lag >= nees.shape[0]:
+        return out
+    for b in range(nees.shape[1]):
+        pair = m[:-lag, b] & m[lag:, b]
+        if pair.sum() > 2:
+            a, c = nees[:-lag, b][pair], nees[lag:, b][pair]
+            if a.std() > 0 and c.std() > 0:
+                out.append(float(np.corrcoef(a, c)[0, 1]))
+    return out
+
+
+def analyse(nees: np.ndarray, mask: np.ndarray | None = None, window: int = WINDOW,
+            spacing_ticks: int = SPACING_TICKS, min_count: int | None = None) -> dict[str, Any]:
+    """Sliding-window two-sided chi-square test of the NEES samples (S, B) taken every
+    SAMPLE_TICKS, thinned to one every spacing_ticks, `window` sample times pooled over the
+    worlds.  If the filter is consistent and the pooled samples independent, the window sum
+    is chi-square with 3 n degrees of freedom (n samples in the window), and its mean lies
+    within the CONFIDENCE bounds with that probability.  With a mask, only the masked samples
+    count, and a window needs min_count of them (default `window`)."""
+    from scipy import stats
+
+    stride = max(spacing_ticks // SAMPLE_TICKS, 1)
+    offset = stride - 1  # the first thinned sample is at spacing_ticks, not at SAMPLE_TICKS
+    nees = nees[offset::stride]
+    m = np.ones_like(nees, dtype=bool) if mask is None else mask[offset::stride].astype(bool)
+    S, B = nees.shape
+    need = window if min_count is None else min_count
+    ker = np.ones(window)
+    cnt = np.convolve(m.sum(axis=1), ker, mode="valid") if S >= window else np.zeros(0)
+    tot = np.convolve(np.where(m, nees, 0).sum(axis=1), ker, mode="valid") if S >= window else np.zeros(0)
+    ok = cnt >= need
+    cnt, tot = cnt[ok], tot[ok]
+    mean = tot / np.maximum(cnt, 1)
+    a = (1 - CONFIDENCE) / 2
+    lo = stats.chi2.ppf(a, 3 * cnt) / np.maximum(cnt, 1)
+    hi = stats.chi2.ppf(1 - a, 3 * cnt) / np.maximum(cnt, 1)
+    inside = (mean >= lo) & (mean <= hi)
+    v = nees[m]
+    full = 3 * window * B
+    ac = autocorrelation(nees, 1, m)
+    return {"samples": int(v.size), "sample_ticks": spacing_ticks, "window_samples": window, "worlds": B,
+            "confidence": CONFIDENCE, "dof_full_window": full,
+            "bound_lo_full_window": float(stats.chi2.ppf(a, full) / (window * B)),
+            "bound_hi_full_window": float(stats.chi2.ppf(1 - a, full) / (window * B)),
+            "windows": int(mean.size), "windows_inside": int(inside.sum()),
+            "fraction_inside": float(inside.mean()) if mean.size else None,
+            "windows_above": int((mean > hi).sum()), "windows_below": int((mean < lo).sum()),
+            "mean_nees": float(v.mean()) if v.size else None,
+            "median_nees": float(np.median(v)) if v.size else None,
+            "fraction_single_below_chi2_95": float((v <= stats.chi2.ppf(CONFIDENCE, 3)).mean()) if v.size else None,
+            "lag1_autocorrelation": ac,
+            "lag1_autocorrelation_mean": float(np.mean(ac)) if ac else None,
+            "window_means": mean, "window_lo": lo, "window_hi": hi,
+            "window_index": np.flatnonzero(ok)}
+
+
+def binomial_floor(n: int, p: float = CONFIDENCE, alpha: float = 1e-3) -> int:
+    """The smallest count k with P(K < k) <= alpha for K ~ binomial(n, p): a consistent filter
+    with n independent windows has fewer than k windows inside its bounds with probability at
+    most alpha."""
+    from scipy import stats
+
+    k = 0
+    while k < n and stats.binom.cdf(k, n, p) <= alpha:
+        k += 1
+    return k
+
+
+def window_test(nees: np.ndarray, alpha: float = 1e-3) -> dict[str, Any]:
+    """The consistency decision of the model-conforming run (tests/test_robust.py derives its
+    sizes): the ensemble windows (the B worlds at one sample time, samples SPACING_TICKS
+    apart) inside their two-sided CONFIDENCE bounds are binomial(n, CONFIDENCE) for a
+    consistent filter; the run passes iff at least binomial_floor(n) of them are inside."""
+    a = analyse(nees, window=1)
+    floor = binomial_floor(a["windows"], CONFIDENCE, alpha) if a["windows"] else 0
+    return {"windows": a["windows"], "inside": a["windows_inside"], "above": a["windows_above"],
+            "below": a["windows_below"], "floor": floor, "alpha": alpha,
+            "passed": bool(a["windows"]) and a["windows_inside"] >= floor, "mean_nees": a["mean_nees"]}
+
+
+def recovery(nees: np.ndarray, episodes: dict[str, list[Any]]) -> dict[str, Any]:
+    """For each unmodelled episode, the time from its end (the last refused step of a wall
+    push, a reset, a relocalisation) until the NEES (raw samples every SAMPLE_TICKS) is back
+    inside the one-sided RECOVERY_CONFIDENCE chi-square(3) bound.  An episode followed by the
+    next one of the same world before that is "interrupted", one still outside at the end of
+    the run "censored"; both are left out of the median and maximum."""
+    from scipy import stats
+
+    bound = float(stats.chi2.ppf(RECOVERY_CONFIDENCE, 3))
+    S, B = nees.shape
+    sample_tick = (np.arange(S) + 1) * SAMPLE_TICKS - 1
+    ends: dict[str, list[tuple[int, int]]] = {
+        "push": [(k, e) for k, _, e in episodes["push"]],
+        "reset": [tuple(x) for x in episodes["reset"]],
+        "relocalisation": [tuple(x) for x in episodes["relocalisation"]]}
+    starts: list[list[int]] = [[] for _ in range(B)]  # any episode's first tick, per world
+    for k, s, _ in episodes["push"]:
+        starts[k].append(s)
+    for name in ("reset", "relocalisation"):
+        for k, t in ends[name]:
+            starts[k].append(t)
+    starts_arr = [np.sort(np.array(s, dtype=np.int64)) for s in starts]
+    out: dict[str, Any] = {"bound": bound, "confidence": RECOVERY_CONFIDENCE}
+    for name, lst in ends.items():
+        times, interrupted, censored, outside_at_end = [], 0, 0, 0
+        for k, e in lst:
+            i0 = int(np.searchsorted(sample_tick, e))
+            if i0 >= S:
+                censored += 1
+                continue
+            inside = np.flatnonzero(nees[i0:, k] <= bound)
+            outside_at_end += int(nees[i0, k] > bound)
+            if not inside.size:
+                censored += 1
+                continue
+            back = int(sample_tick[i0 + inside[0]])
+            nxt = starts_arr[k][np.searchsorted(starts_arr[k], e, side="right"):]
+            if nxt.size and nxt[0] <= back:
+                interrupted += 1
+                continue
+            times.append((back - e) / 1000.0)
+        t = np.array(times)
+        out[name] = {"episodes": len(lst), "measured": int(t.size), "interrupted": interrupted,
+                     "censored": censored, "outside_at_end": outside_at_end,
+                     "median_s": float(np.median(t)) if t.size else None,
+                     "p90_s": float(np.quantile(t, 0.9)) if t.size else None,
+                     "max_s": float(t.max()) if t.size else None}
+    return out
+
+
+def _hist_panel(ax: Any, nees: np.ndarray, label: str) -> None:
+    """Histogram of log10 NEES against the density of log10 of a chi-square(3) variable."""
+    from scipy import stats
+
+    u = np.log10(np.clip(nees.ravel(), 1e-6, None))
+    ax.hist(u, bins=np.linspace(-4, max(3.0, float(u.max()) + 0.1), 90), density=True, alpha=0.6, label=label)
+    us = np.linspace(-4, 3, 400)
+    ax.plot(us, stats.chi2.pdf(10 ** us, 3) * 10 ** us * math.log(10), "k", lw=1, label="chi-square(3)")
+    ax.set_xlabel("log10 NEES")
+    ax.legend(fontsize=8)
+
+
+def _window_panel(ax: Any, runs: dict[str, dict[str, Any]], colours: tuple[str, ...]) -> None:
+    """Window means over time, each run against its own bounds."""
+    for (name, a), col in zip(runs.items(), colours):
+        if not a.get("windows"):
+            continue
+        t = (a["window_index"] + a["window_samples"]) * a["sample_ticks"] / 1000.0
+        ax.plot(t, a["window_means"], lw=0.7, color=col,
+                label=f"{name}: {a['fraction_inside']:.1%} of windows inside")
+        ax.plot(t, a["window_lo"], color=col, ls=":", lw=0.8)
+        ax.plot(t, a["window_hi"], color=col, ls=":", lw=0.8)
+    ax.axhline(3, color="k", lw=0.5)
+    ax.set_xlabel("time, s")
+    ax.set_ylabel("window mean of the NEES (3 states)")
+
+
+def plot(runs: dict[str, dict[str, Any]], nees: np.ndarray, path: Path) -> None:
+    """The hostile soak: window means (log scale) and the histogram of all samples."""
+    import matplotlib
+    matplotlib.use("Agg")
+    import matplotlib.pyplot as plt
+
+    fig, ax = plt.subplots(1, 2, figsize=(12, 4.2), gridspec_kw={"width_ratios": [2.2, 1]})
+    _window_panel(ax[0], runs, ("C0", "C2"))
+    ax[0].set_yscale("log")
+    ax[0].set_title("hostile soak: NEES over sliding windows (dotted: 95 % chi-square bounds)")
+    ax[0].legend(loc="upper right", fontsize=8)
+    _hist_panel(ax[1], nees, "log10 NEES, all samples")
+    fig.tight_layout()
+    path.parent.mkdir(parents=True, exist_ok=True)
+    fig.savefig(path, dpi=110)
+    plt.close(fig)
+
+
+def plot_consistency(runs: dict[str, dict[str, Any]], nees: np.ndarray, acf: dict[int, float],
+                     path: Path) -> None:
+    """The consistency run: ensemble and sliding-window means against their bounds, the
+    histogram of the samples, and the autocorrelation that sets the spacing."""
+    import matplotlib
+    matplotlib.use("Agg")
+    import matplotlib.pyplot as plt
+
+    fig, ax = plt.subplots(1, 3, figsize=(15, 4.2), gridspec_kw={"width_ratios": [2.2, 1, 0.8]})
+    _window_panel(ax[0], runs, ("C0", "C1", "C2", "C3"))
+    ax[0].set_title("consistency run (truth follows the filter's model): NEES, 95 % bounds dotted")
+    ax[0].legend(loc="upper right", fontsize=7)
+    _hist_panel(ax[1], nees, "log10 NEES, all samples")
+    lags = sorted(acf)
+    ax[2].plot([lg / 1000 for lg in lags], [acf[lg] for lg in lags], "o-")
+    ax[2].axvline(SPACING_TICKS / 1000, color="C3", ls="--", lw=1, label="test spacing")
+    ax[2].axhline(0, color="k", lw=0.5)
+    ax[2].set_xscale("log")
+    ax[2].set_xlabel("lag, s")
+    ax[2].set_ylabel("autocorrelation of the NEES")
+    ax[2].legend(fontsize=8)
+    fig.tight_layout()
+    path.parent.mkdir(parents=True, exist_ok=True)
+    fig.savefig(path, dpi=110)
+    plt.close(fig)
+
+
+DROP = ("window_means", "window_lo", "window_hi", "window_index")
+
+
+def _strip(a: dict[str, Any]) -> dict[str, Any]:
+    return {k: v for k, v in a.items() if k not in DROP}
+
+
+def consistency_analysis(r: dict[str, Any]) -> dict[str, Any]:
+    """The tests of the consistency run: the ensemble over the worlds at each sample time
+    (window 1) and sliding windows, on the NEES and, as a diagnosis, on the NEES with the
+    unflushed process noise added; per-component means and the autocorrelation."""
+    nees, nf, comp = r["nees"], r["nees_flushed"], r["components"]
+    runs = {"ensemble, 1 sample time x B worlds": analyse(nees, window=1),
+            f"sliding, {WINDOW} sample times x B worlds": analyse(nees),
+            "ensemble, unflushed noise added to P": analyse(nf, window=1),
+            "sliding, unflushed noise added to P": analyse(nf)}
+    acf = {lag: float(np.mean(autocorrelation(nees, lag // SAMPLE_TICKS) or [math.nan])) for lag in ACF_LAGS_TICKS}
+    return {"runs": runs, "acf": acf,
+            "component_means": [float(c) for c in comp.reshape(-1, 3).mean(axis=0)] if comp.size else None,
+            "window_test": window_test(nees)}
+
+
+def write_report(r: dict[str, Any], c: dict[str, Any] | None, out: Path, img: Path | None) -> dict[str, Any]:
+    """soak.json and soak.md from the raw results of both runs (c may be None: not run);
+    the plots into img."""
     nees, quiet = r.pop("nees"), r.pop("quiet")
-    runs = {"all samples": analyse(nees), "quiet samples": analyse(nees, quiet)} if nees.shape[0] else {}
+    nf, comp = r.pop("nees_flushed"), r.pop("components")
+    runs = {"all samples": analyse(nees),
+            "quiet samples": analyse(nees, quiet)} if nees.shape[0] else {}
+    rec = recovery(nees, r["episodes"]) if nees.shape[0] else {}
     if img is not None and runs and runs["all samples"].get("windows"):
         plot(runs, nees, img / "soak_nees.png")
-    drop = ("window_means", "window_lo", "window_hi", "window_index")
     summary = dict(r)
-    summary["nees"] = {name: {k: v for k, v in a.items() if k not in drop} for name, a in runs.items()}
+    summary.pop("episodes")
+    summary["episodes"] = {k: len(v) for k, v in r["episodes"].items()}
+    summary["nees"] = {name: _strip(a) for name, a in runs.items()}
+    summary["quiet_fraction"] = float(quiet.mean()) if quiet.size else None
+    summary["component_means_quiet"] = ([float(v) for v in comp[quiet].mean(axis=0)]
+                                        if quiet.any() else None)
+    summary["recovery"] = rec
+    if c is not None:
+        ca = consistency_analysis(c)
+        if img is not None and ca["runs"]["ensemble, 1 sample time x B worlds"].get("windows"):
+            plot_consistency({k: v for k, v in ca["runs"].items() if "unflushed" not in k}, c["nees"],
+                             ca["acf"], img / "soak_consistency.png")
+        cs = {k: v for k, v in c.items() if k not in ("nees", "nees_flushed", "components")}
+        cs.update({"nees": {k: _strip(v) for k, v in ca["runs"].items()}, "acf": ca["acf"],
+                   "component_means": ca["component_means"], "window_test": ca["window_test"]})
+        summary["consistency"] = cs
+        summary["clean"] = summary["clean"] and cs["clean"]
     out.mkdir(parents=True, exist_ok=True)
     (out / "soak.json").write_text(json.dumps(summary, indent=1, default=float) + "\n")
-    f3 = lambda v: "-" if v is None else f"{v:.3f}"  # noqa: E731
-    lines = ["# Soak run", "", "| quantity | value |", "|---|---|",
-             f"| ticks x worlds | {r['ticks']} x {r['worlds']} (seed {r['seed']}) |",
-             f"| build | {r['variant']} (ASan + UBSan trapping, IQP_CHECKED) |" if r["variant"] == "san"
-             else f"| build | {r['variant']} |",
-             f"| wall time | {r['wall_seconds']} s ({r['us_per_tick']} us per tick of all worlds) |",
-             f"| invariant violations | {sum(r['violations'].values())} |"]
-    lines += [f"| {k.replace('_', ' ')} | {v} |" for k, v in r["events"].items()]
-    lines.append(f"| smallest eigenvalue of P | {r['min_P_eigenvalue_lsb']:.1f} LSB of Q_COV |")
-    if runs:
-        a0 = runs["all samples"]
-        lines += ["", f"NEES every {SAMPLE_TICKS} ticks; sliding windows of {WINDOW} samples pooled over the "
-                  f"{r['worlds']} worlds, two-sided {CONFIDENCE:.0%} chi-square bounds on the window mean "
-                  f"([{a0['bound_lo_full_window']:.3f}, {a0['bound_hi_full_window']:.3f}] for a full window of "
-                  f"{a0['dof_full_window']} degrees of freedom).  Quiet: no refused step, encoder glitch or "
-                  f"reset in the {QUIET_TICKS} ticks before the sample.", "",
-                  "| samples | n | windows | inside | above | below | fraction inside | mean NEES | median | single <= chi2(3) 95 % | lag-1 autocorrelation |",
-                  "|---|---|---|---|---|---|---|---|---|---|---|"]
-        for name, a in runs.items():
-            lines.append(f"| {name} | {a['samples']} | {a['windows']} | {a['windows_inside']} | {a['windows_above']} | "
-                         f"{a['windows_below']} | {f3(a['fraction_inside'])} | {f3(a['mean_nees'])} | "
-                         f"{f3(a['median_nees'])} | {f3(a['fraction_single_below_chi2_95'])} | "
-                         f"{', '.join(f'{c:.2f}' for c in a['lag1_autocorrelation'])} |")
-    if r["violations_listed"]:
-        lines += ["", "First violations:", ""] + [f"* {v}" for v in r["violations_listed"]]
-    (out / "soak.md").write_text("\n".join(lines) + "\n")
+    (out / "soak.md").write_text(markdown(summary))
     return summary
+
+
+def _f3(v: Any) -> str:
+    return "-" if v is None else f"{v:.3f}"
+
+
+def _nees_table(runs: dict[str, Any]) -> list[str]:
+    lines = ["| samples | n | spacing | windows | inside | above | below | fraction inside | bounds (full window) | "
+             "mean NEES | median | single <= chi2(3) 95 % | lag-1 autocorrelation |",
+             "|---|---|---|---|---|---|---|---|---|---|---|---|---|"]
+    for name, a in runs.items():
+        ac = a["lag1_autocorrelation"]
+        acs = ", ".join(f"{v:.2f}" for v in ac) if len(ac) <= 8 else f"mean {np.mean(ac):.2f}, max {np.max(ac):.2f}"
+        lines.append(f"| {name} | {a['samples']} | {a['sample_ticks'] / 1000:g} s | {a['windows']} | "
+                     f"{a['windows_inside']} | {a['windows_above']} | {a['windows_below']} | "
+                     f"{_f3(a['fraction_inside'])} | [{a['bound_lo_full_window']:.2f}, {a['bound_hi_full_window']:.2f}] | "
+                     f"{_f3(a['mean_nees'])} | {_f3(a['median_nees'])} | {_f3(a['fraction_single_below_chi2_95'])} | {acs} |")
+    return lines
+
+
+def markdown(s: dict[str, Any]) -> str:
+    """The soak.md report of write_report's summary."""
+    build = (f"{s['variant']} (ASan + UBSan trapping, IQP_CHECKED)" if s["variant"] == "san" else s["variant"])
+    lines = ["# Soak run", "", "## Hostile soak", "", "| quantity | value |", "|---|---|",
+             f"| ticks x worlds | {s['ticks']} x {s['worlds']} (seed {s['seed']}) |",
+             f"| build | {build} |",
+             f"| wall time | {s['wall_seconds']} s ({s['us_per_tick']} us per tick of all worlds; CPU {s['cpu_seconds']} s) |",
+             f"| invariant violations | {sum(s['violations'].values())} |"]
+    lines += [f"| {k.replace('_', ' ')} | {v} |" for k, v in s["events"].items()]
+    lines += [f"| refused steps (truth outside the model) | {s['refused_fraction']:.1%} of robot-ticks |",
+              f"| in a wall push (refused steps < {PUSH_GAP_TICKS} ms apart) | {s['push_fraction']:.1%} of robot-ticks, "
+              f"{s['episodes']['push']} pushes |",
+              f"| relocalisations | {s['episodes']['relocalisation']} |",
+              f"| quiet samples | {_f3(s['quiet_fraction'])} |",
+              f"| smallest eigenvalue of P | {s['min_P_eigenvalue_lsb']:.1f} LSB of Q_COV |"]
+    if s["nees"]:
+        lines += ["", f"NEES windows of {WINDOW} sample times {SPACING_TICKS} ticks apart, pooled over the "
+                  f"{s['worlds']} worlds, two-sided {CONFIDENCE:.0%} chi-square bounds on the window mean.  Quiet: "
+                  f"no refused step, encoder glitch or reset in the {QUIET_TICKS} ticks before the sample.  The "
+                  "truth of this run is not the filter's model: these are figures, not a test.", ""]
+        lines += _nees_table(s["nees"])
+        cq = s.get("component_means_quiet")
+        if cq:
+            lines += ["", f"Quiet samples, mean e_i^2 / P_ii: x {cq[0]:.3f}, y {cq[1]:.3f}, theta {cq[2]:.3f}."]
+    rec = s.get("recovery")
+    if rec:
+        lines += ["", f"Recovery: time from the end of an episode until a NEES sample is inside the "
+                  f"{rec['confidence']:.0%} chi-square(3) bound ({rec['bound']:.2f}); samples every {SAMPLE_TICKS} ms.", "",
+                  "| episode | n | measured | interrupted | censored | outside at the end | median | 90 % | max |",
+                  "|---|---|---|---|---|---|---|---|---|"]
+        for name in ("push", "reset", "relocalisation"):
+            e = rec[name]
+            fm = lambda v: "-" if v is None else f"{v:.1f} s"  # noqa: E731
+            lines.append(f"| {name} | {e['episodes']} | {e['measured']} | {e['interrupted']} | {e['censored']} | "
+                         f"{e['outside_at_end']} | {fm(e['median_s'])} | {fm(e['p90_s'])} | {fm(e['max_s'])} |")
+    c = s.get("consistency")
+    if c:
+        cm = c["component_means"]
+        lines += ["", "## Consistency run (truth follows the filter's model)", "", "| quantity | value |", "|---|---|",
+                  f"| ticks x worlds | {c['ticks']} x {c['worlds']} (seed {c['seed']}; {c['ticks'] * c['worlds']:,} robot-ticks) |",
+                  f"| build | {c['variant']} {' '.join(c['cfg'])} |",
+                  f"| wall time | {c['wall_seconds']} s ({c['us_per_tick']} us per tick of all worlds; CPU {c['cpu_seconds']} s) |",
+                  f"| invariant violations | {sum(c['violations'].values())} |",
+                  f"| go-to commands | {c['commands']} |",
+                  f"| refused steps | {c['refused_ticks']} ({c['refused_fraction']:.2%} of robot-ticks) |",
+                  f"| EKF | " + ", ".join(f"{k.replace('_', ' ')} {v}" for k, v in c["ekf_stats"].items()) + " |",
+                  f"| mean e_i^2 / P_ii | x {cm[0]:.3f}, y {cm[1]:.3f}, theta {cm[2]:.3f} |" if cm else "| mean e_i^2 / P_ii | - |",
+                  "| autocorrelation of the NEES | " + ", ".join(f"{lag / 1000:g} s: {v:.3f}" for lag, v in c["acf"].items()) + " |",
+                  f"| window test (ensemble windows inside >= the binomial floor, P < {c['window_test']['alpha']:g} "
+                  f"for a consistent filter) | {c['window_test']['inside']} of {c['window_test']['windows']} inside, "
+                  f"floor {c['window_test']['floor']}: **{'passed' if c['window_test']['passed'] else 'failed'}** |",
+                  ""]
+        lines += _nees_table(c["nees"])
+    listed = s["violations_listed"] + (c["violations_listed"] if c else [])
+    if listed:
+        lines += ["", "First violations:", ""] + [f"* {v}" for v in listed]
+    return "\n".join(lines) + "\n"
+
+
+def _save_raw(path: Path, r: dict[str, Any]) -> None:
+    """Raw results of a run: arrays to path.<name>.npy, the rest to path as JSON."""
+    for k in [k for k, v in r.items() if isinstance(v, np.ndarray)]:
+        np.save(path.with_suffix(f".{k}.npy"), r.pop(k))
+    path.write_text(json.dumps(r, default=float))
+
+
+def _load_raw(path: Path, arrays: tuple[str, ...]) -> dict[str, Any]:
+    r = json.loads(path.read_text())
+    for k in arrays:
+        r[k] = np.load(path.with_suffix(f".{k}.npy"))
+    return r
+
+
+ARRAYS = ("nees", "nees_flushed", "components")
 
 
 def main(argv: list[str]) -> int:
     ap = argparse.ArgumentParser(description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter)
-    ap.add_argument("--ticks", type=int, default=1_000_000)
-    ap.add_argument("--worlds", type=int, default=4)
+    ap.add_argument("--ticks", type=int, default=1_000_000, help="hostile soak: ticks per world")
+    ap.add_argument("--worlds", type=int, default=4, help="hostile soak: worlds")
+    ap.add_argument("--consistency-ticks", type=int, default=None,
+                    help="consistency run: ticks per world (default: a quarter of --ticks; 0: not run)")
+    ap.add_argument("--consistency-worlds", type=int, default=64)
     ap.add_argument("--seed", type=int, default=1)
     ap.add_argument("--variant", choices=("san", "checked", "host"), default="san")
+    ap.add_argument("--cfg", nargs="*", default=[], help="configuration pairs, e.g. Q_COV=28")
     ap.add_argument("--out", type=Path, default=TOP / "reports" / "robust")
     ap.add_argument("--img", type=Path, default=None)
     ap.add_argument("--raw", type=Path, default=None, help=argparse.SUPPRESS)  # the run itself
     ns = ap.parse_args(argv)
+    cticks = ns.ticks // 4 if ns.consistency_ticks is None else ns.consistency_ticks
+    cfg = tuple(ns.cfg)
     if ns.raw is not None:
-        # The run (under libasan for the san variant): raw results only; the analysis needs
+        # The runs (under libasan for the san variant): raw results only; the analysis needs
         # scipy and matplotlib, which are not loaded under the sanitizer.
-        r = run(ns.ticks, ns.worlds, ns.seed, ns.variant)
-        np.save(ns.raw.with_suffix(".npy"), r.pop("nees"))
-        np.save(ns.raw.with_suffix(".quiet.npy"), r.pop("quiet"))
-        ns.raw.write_text(json.dumps(r, default=float))
+        _save_raw(ns.raw, run(ns.ticks, ns.worlds, ns.seed, ns.variant, cfg_pairs=cfg))
+        if cticks > 0:
+            _save_raw(ns.raw.with_name("consistency_raw.json"),
+                      run_consistency(cticks, ns.consistency_worlds, ns.seed, ns.variant, cfg_pairs=cfg))
         return 0
     ns.out.mkdir(parents=True, exist_ok=True)
     raw = ns.out / "soak_raw.json"
+    craw = raw.with_name("consistency_raw.json")
     raw.unlink(missing_ok=True)
+    craw.unlink(missing_ok=True)
     cmd = [sys.executable, "-m", "robust.soak", "--ticks", str(ns.ticks), "--worlds", str(ns.worlds),
-           "--seed", str(ns.seed), "--variant", ns.variant, "--raw", str(raw)]
-    env = asan_env() if ns.variant == "san" else dict(os.environ)
+           "--consistency-ticks", str(cticks), "--consistency-worlds", str(ns.consistency_worlds),
+           "--seed", str(ns.seed), "--variant", ns.variant, "--raw", str(raw), "--cfg", *cfg]
+    env = asan_env() if ns.variant == "san" else dict(os.environ, PYTHONPATH=f"{TOP}:{TOP / 'tools'}")
     p = subprocess.run(cmd, env=env, cwd=TOP)
-    if p.returncode != 0 or not raw.exists():
+    if p.returncode != 0 or not raw.exists() or (cticks > 0 and not craw.exists()):
         print(f"soak: the run aborted (exit {p.returncode}): a trap, a sanitizer report or an error above")
         return 1
-    r = json.loads(raw.read_text())
-    r["nees"] = np.load(raw.with_suffix(".npy"))
-    r["quiet"] = np.load(raw.with_suffix(".quiet.npy"))
-    s = write_report(r, ns.out, ns.img)
+    r = _load_raw(raw, ARRAYS + ("quiet",))
+    c = _load_raw(craw, ARRAYS) if cticks > 0 else None
+    s = write_report(r, c, ns.out, ns.img)
     print((ns.out / "soak.md").read_text())
     return 0 if s["clean"] else 1
 

@@ -182,9 +182,11 @@ def test_rejected_packet_check_sees_an_accepted_one(fw):
 @pytest.mark.slow
 @pytest.mark.sanitizer
 def test_short_soak_is_clean(tmp_path):
-    """20,000 ticks x 2 worlds of make soak's scenario in the trapping build: no trap, no
-    invariant violation, no lost command (the NEES figures need the long run)."""
+    """20,000 ticks x 2 worlds of make soak's hostile scenario and 5,000 x 8 of its consistency
+    run in the trapping build: no trap, no invariant violation, no lost command, the report
+    written (the NEES figures need the long run)."""
     r = subprocess.run([sys.executable, "-m", "robust.soak", "--ticks", "20000", "--worlds", "2",
+                        "--consistency-ticks", "5000", "--consistency-worlds", "8",
                         "--seed", "3", "--out", str(tmp_path)], cwd=TOP, capture_output=True,
                        text=True, timeout=600)
     assert r.returncode == 0, r.stdout[-3000:] + r.stderr[-3000:]
@@ -192,3 +194,86 @@ def test_short_soak_is_clean(tmp_path):
     s = json.loads((tmp_path / "soak.json").read_text())
     assert s["clean"] and s["events"]["lost_commands"] == 0 and s["events"]["frames_checked"] > 500
     assert s["events"]["garbage_bursts"] > 0 and s["events"]["truncated_frames"] > 0
+    c = s["consistency"]
+    assert c["clean"] and c["ticks"] == 5000 and c["worlds"] == 8 and c["refused_ticks"] == 0
+
+
+# --- filter consistency (robust/soak.py's consistency run, docs/robustness.md section 2) -------
+#
+# The decision rule (robust.soak.window_test): at each sample time, SPACING_TICKS apart, the
+# mean NEES over the B independent worlds; if the filter is consistent it is chi-square with
+# 3 B degrees of freedom divided by B, so it lies inside the two-sided 95 % bounds with
+# probability exactly 0.95.  The worlds are independent by construction and the sample times
+# are 2 s apart, beyond the NEES's decorrelation time (autocorrelation about 0.08 at 2 s,
+# measured by the consistency run of make soak), so the count K of the n windows inside is
+# binomial(n, 0.95).  The run passes iff K >= k_min, the smallest k with P(K < k) <= 0.001
+# (robust.soak.binomial_floor): a consistent filter fails with probability below 0.1 %.
+#
+# Sizes: CONS_TICKS = 50,000 ticks (50 s) give n = 25 windows of CONS_WORLDS = 32 worlds.
+# K ~ binomial(25, 0.95): E K = 23.75, P(K <= 18) = 1.7e-4 <= 0.001 < P(K <= 19) = 1.2e-3, so
+# k_min = 19 (76 % of the windows).  A seeded inconsistency that puts a window inside with
+# probability p passes with probability P(binomial(25, p) >= 19): 7.3e-3 for p = 0.5, 2.8e-6
+# for p = 0.3.  The two below put the mean NEES at 5 times its value (15-17 against an upper
+# bound of 3.9): p = 0 in practice (measured: no window inside for either).  Each firmware
+# run is about 35 s of CPU on this machine, the positive control (firmware and its float twin
+# side by side) about 55 s.
+CONS_TICKS, CONS_WORLDS, CONS_SEED = 50_000, 32, 11
+
+
+def test_binomial_floor_derivation():
+    """The threshold quoted above, from the binomial distribution itself."""
+    from scipy import stats
+
+    from robust.soak import binomial_floor
+
+    assert binomial_floor(25) == 19
+    assert stats.binom.cdf(18, 25, 0.95) <= 1e-3 < stats.binom.cdf(19, 25, 0.95)
+    assert stats.binom.sf(18, 25, 0.5) < 1e-2 and stats.binom.sf(18, 25, 0.3) < 1e-5
+
+
+def test_window_test_on_chi_square_samples():
+    """The statistics alone: exact chi-square(3) samples pass the window test; the same
+    samples times 1.5 (a covariance a third too small: a window inside with p of about 0.2)
+    fail it."""
+    from robust.soak import SAMPLE_TICKS, SPACING_TICKS, window_test
+
+    rng = np.random.default_rng(5)
+    n = rng.chisquare(3, (CONS_TICKS // SAMPLE_TICKS, CONS_WORLDS))
+    ok, bad = window_test(n), window_test(1.5 * n)
+    assert ok["windows"] == 25 and ok["passed"], ok
+    assert not bad["passed"] and bad["above"] > bad["windows"] // 2, bad
+
+
+@pytest.mark.slow
+def test_consistency_check_passes_the_textbook_filter():
+    """Positive control: in the consistency run's worlds (no local vision, so every fix's
+    truth is known), the filter for which the truth's model is exact - the float reference
+    EKF with the process noise added every tick and each global-vision fix taken without
+    delay (robust/nees_diag.py) - passes the window test (measured: 25 of 25 windows inside,
+    mean NEES 3.03).  The firmware in the same run is not the positive control: its NEES is
+    13-16 % high (the fixed point of Q_COV=24, the flush of 10.5 and the fixes' latency,
+    docs/robustness.md); it passes at this size (21 of 25, floor 19), which the long
+    consistency run of make soak does not (95 of 125, floor 110)."""
+    from robust import nees_diag
+    from robust.soak import window_test
+
+    r = nees_diag.run(CONS_TICKS, CONS_WORLDS, CONS_SEED, variants=(nees_diag.TEXTBOOK,), progress=False)
+    w = window_test(r["nees"][nees_diag.TEXTBOOK])
+    assert w["windows"] == 25 and w["passed"], w
+
+
+@pytest.mark.slow
+@pytest.mark.parametrize("vision_scale, process_scale", [(3.0, 1.0), (1.0, 10.0)],
+                         ids=["vision_noise_3x", "process_noise_10x"])
+def test_consistency_check_fails_on_seeded_inconsistency(vision_scale, process_scale):
+    """Negative tests: the firmware in the consistency run, with the truth's vision noise 3
+    times the standard deviation R says, or its process noise 10 times the Q the filter
+    assumes, fails the window test (almost every window above its upper bound)."""
+    from robust.soak import run_consistency, window_test
+
+    r = run_consistency(CONS_TICKS, CONS_WORLDS, CONS_SEED, variant="host", progress=False,
+                        vision_scale=vision_scale, process_scale=process_scale)
+    w = window_test(r["nees"])
+    assert w["windows"] == 25 and not w["passed"], w
+    assert w["above"] >= 19, w
+    assert r["clean"] and r["refused_ticks"] == 0, r["violations_listed"]

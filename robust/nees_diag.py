@@ -1,0 +1,207 @@
+"""Where the consistency run's excess NEES comes from (docs/robustness.md, section 2).
+
+    python -m robust.nees_diag --ticks 100000 --worlds 64 [--cfg Q_COV=28]
+
+The firmware runs in the consistency run's worlds (robust/soak.py's Consistency: truth with the
+filter's own process noise, sensor noise equal to R), here without local vision so that every
+fix's true pose is known (Sim.step returns it for global vision).  Beside it, float64
+twins of the filter (reference/ekf.py, latency.py, odometry.py: the equations, not the C) run
+on the same encoder counts and fixes, free-running from the firmware's start state:
+
+* "as the firmware": the same decisions, flush of the process noise every
+  K_NOISE_FLUSH_PULSES pulses (10.5), latency compensation (10.6); differs from the firmware
+  by the fixed-point arithmetic only;
+* "as the firmware, P rounded to Q_COV": the same, with P put on the firmware's covariance
+  grid after each prediction and each fix: how much of the fixed-point part is P's quantisation;
+* "noise every tick": the process noise added to P on every tick it accrues (no flush
+  threshold), everything else the same;
+* "fixes without delay": the global-vision fix replaced by the same noise added to the true
+  pose *now* (no latency, so no compensation and no widening), flush as the firmware;
+* "both": noise every tick and fixes without delay: the filter of the textbook, for which the
+  truth's model is exact (up to the linearisation and the gate).
+
+Each is scored by the same NEES samples and the same tests (robust.soak.analyse), so the
+differences between the rows are what each design decision costs in consistency.
+"""
+from __future__ import annotations
+
+import argparse
+import json
+import math
+import sys
+import time
+from pathlib import Path
+from typing import Any
+
+import numpy as np
+
+from robust.soak import SAMPLE_TICKS, WINDOW, Consistency, _f3, analyse, autocorrelation
+
+VARIANTS = {  # name: (process noise every tick, fixes without delay, P rounded to Q_COV)
+    "as the firmware": (False, False, False),
+    "as the firmware, P rounded to Q_COV": (False, False, True),
+    "noise every tick": (True, False, False),
+    "fixes without delay": (False, True, False),
+    "both": (True, True, False),
+}
+TEXTBOOK = "both"  # the filter for which the consistency run's truth model is exact
+
+
+def _twin_params(p: Any, every_tick: bool) -> Any:
+    """The parameters as floats (reference.params.FloatParams); with every_tick, the
+    process-noise flush threshold is one pulse: every tick with motion adds its noise to P
+    at once."""
+    from reference.params import FloatParams
+
+    class EveryTick(FloatParams):
+        def i(self, name: str) -> int:
+            return 1 if name == "noise_flush_pulses" else super().i(name)
+
+    return (EveryTick if every_tick else FloatParams).of(p)
+
+
+class Twin:
+    """One float64 filter of the reference model on the firmware's inputs."""
+
+    def __init__(self, w: Consistency, every_tick: bool, no_delay: bool, round_p: bool) -> None:
+        from reference import ekf as re
+        from reference import latency as rl
+        from reference.backend import F64
+
+        self.b = b = F64()
+        self.p = _twin_params(w.p, every_tick)
+        self.no_delay = no_delay
+        # round_p: P put on the firmware's Q_COV grid after the prediction and after each
+        # correction (not inside the three scalar updates of a fix): how much of the
+        # firmware's excess is the covariance's quantisation
+        self.lsb = 2.0 ** -w.qc if round_p else 0.0
+        e = w.state["ekf"]
+        qp, qa, qc = 2.0 ** w.qp, 2.0 ** w.qa, 2.0 ** w.qc
+        P = np.zeros((w.B, 3, 3))
+        for k, (i, j) in (("xx", (0, 0)), ("xy", (0, 1)), ("xt", (0, 2)), ("yy", (1, 1)), ("yt", (1, 2)), ("tt", (2, 2))):
+            P[:, i, j] = P[:, j, i] = e["p"][k] / qc
+        z = np.zeros(w.B, dtype=np.int64)
+        self.st = re.State(e["x"]["x_m"] / qp, e["x"]["y_m"] / qp, e["x"]["theta"] / qa, P, z.copy(), z.copy(), z.copy())
+        self.mot = rl.Motions(w.B, self.p, b)
+
+    def tick(self, dn: np.ndarray, inp: Any, gv: np.ndarray, z_gv: np.ndarray, noise_gv: np.ndarray,
+             truth: np.ndarray) -> None:
+        """One tick in the firmware's order: prediction, compass, global vision (no local vision
+        in this scenario).  z_gv: the fixes as received (m, m, rad), noise_gv: each fix minus the
+        true pose it was taken at, truth: the true pose now."""
+        from reference import ekf as re
+        from reference import latency as rl
+        from reference import odometry as ro
+
+        p, b = self.p, self.b
+        inc = (ro.step_arc if p.cfg.odo_arc else ro.step_segment)(dn[:, 0], dn[:, 1], p, b)
+        self.st, info = re.predict(self.st, inc, dn[:, 0], dn[:, 1], np.zeros(len(dn), dtype=bool), p, b)
+        self.mot.push(info.motion_x, info.motion_y, inc.dtheta)
+        self._round()
+        c = inp["compass_new"] != 0
+        if c.any():
+            self.st, _ = re.correct_compass(self.st, inp["compass_decideg"] * math.pi / 1800, 0.0, c, p, b)
+            self._round()
+        if gv.any():
+            if self.no_delay:  # the fix's own noise on the pose now: nothing to compensate
+                zn = (truth[:, 0] + noise_gv[:, 0], truth[:, 1] + noise_gv[:, 1],
+                      (truth[:, 2] + noise_gv[:, 2]) % (2 * math.pi))
+                rx: Any = (0.0, 0.0, 0.0)
+            else:
+                zn, rx = rl.compensate(self.mot, p.i("lat_gv_ms"), p.i("lat_gv_jitter_ms"),
+                                       (z_gv[:, 0], z_gv[:, 1], z_gv[:, 2]), b)
+            self.st, _, _ = re.correct_pose(self.st, "global", zn, rx, gv, p, b)
+            self._round()
+
+    def _round(self) -> None:
+        if self.lsb:
+            self.st.P = np.round(self.st.P / self.lsb) * self.lsb
+
+    def nees(self, truth: np.ndarray) -> np.ndarray:
+        st = self.st
+        err = np.stack([st.x - truth[:, 0], st.y - truth[:, 1],
+                        (st.th - truth[:, 2] + math.pi) % (2 * math.pi) - math.pi], axis=1)
+        return np.einsum("bi,bi->b", err, np.linalg.solve(st.P, err[:, :, None])[:, :, 0])
+
+
+def run(ticks: int, worlds: int, seed: int, cfg_pairs: tuple[str, ...] = (),
+        variants: tuple[str, ...] | None = None, progress: bool = True) -> dict[str, Any]:
+    """The firmware and the twins (all of VARIANTS, or the ones named) side by side: each
+    one's raw NEES samples (S, B) and the analyses of them."""
+    from iqp.binding import load
+    from reference.params import params
+
+    fw = load(list(cfg_pairs))
+    w = Consistency(fw, params(cfg_pairs), worlds, seed, local_vision=False)
+    sim, B = w.sim, w.B
+    twins = {name: Twin(w, *VARIANTS[name]) for name in (variants or tuple(VARIANTS))}
+    rows: dict[str, list[np.ndarray]] = {"firmware": []} | {name: [] for name in twins}
+    pending: list[list[tuple[int, float, float, float]]] = [[] for _ in range(B)]
+    seen = 0
+    counts = np.floor(sim.pulses).astype(np.int64)
+    t0 = time.monotonic()
+    for t in range(ticks):
+        w.traffic(t)
+        _, gv_truth = sim.step(trace=False)
+        now = np.floor(sim.pulses).astype(np.int64)
+        dn, counts = now - counts, now
+        for chunk in sim.log.gv[seen:]:  # fixes queued this tick: (world, last byte, x mm, y mm, decideg)
+            for k, idx, xm, ym, dd in chunk:
+                pending[int(k)].append((int(idx), xm / 1000, ym / 1000, dd * math.pi / 1800))
+        seen = len(sim.log.gv)
+        gv = np.zeros(B, dtype=bool)
+        z = np.zeros((B, 3))
+        for k in range(B):  # a fix acts in the tick its last byte arrives
+            while pending[k] and pending[k][0][0] < sim.head[k]:
+                gv[k] = True
+                z[k] = pending[k].pop(0)[1:]
+        if not np.array_equal(gv, ~np.isnan(gv_truth[:, 0])):
+            raise AssertionError(f"tick {t}: the fixes received differ from the sim's")
+        noise = truth = z  # only read on a tick with a fix (Twin.tick) or a sample
+        if gv.any() or (t + 1) % SAMPLE_TICKS == 0:
+            noise = np.where(gv[:, None], z - np.nan_to_num(gv_truth), 0.0)
+            noise[:, 2] = (noise[:, 2] + math.pi) % (2 * math.pi) - math.pi
+            truth = np.stack([sim.x, sim.y, sim.th], axis=1)
+        for tw in twins.values():
+            tw.tick(dn, sim.inp, gv, z, noise, truth)
+        if (t + 1) % SAMPLE_TICKS == 0:
+            rows["firmware"].append(w.nees()["nees"])
+            for name, tw in twins.items():
+                rows[name].append(tw.nees(truth))
+        if progress and (t + 1) % max(ticks // 10, 1) == 0:
+            print(f"nees_diag: {t + 1}/{ticks} ticks, {time.monotonic() - t0:.0f} s", flush=True)
+    out: dict[str, Any] = {"ticks": ticks, "worlds": worlds, "seed": seed, "cfg": list(cfg_pairs),
+                           "wall_seconds": round(time.monotonic() - t0, 1), "filters": {},
+                           "nees": {name: np.array(r) for name, r in rows.items()}}
+    for name, n in out["nees"].items():
+        e1, ew = analyse(n, window=1), analyse(n)
+        out["filters"][name] = {"mean_nees": e1["mean_nees"], "median_nees": e1["median_nees"],
+                                "ensemble_inside": e1["fraction_inside"], "sliding_inside": ew["fraction_inside"],
+                                "windows": e1["windows"], "sliding_windows": ew["windows"],
+                                "acf_2s": float(np.mean(autocorrelation(n, 2000 // SAMPLE_TICKS)))}
+    return out
+
+
+def main(argv: list[str]) -> int:
+    ap = argparse.ArgumentParser(description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter)
+    ap.add_argument("--ticks", type=int, default=100_000)
+    ap.add_argument("--worlds", type=int, default=64)
+    ap.add_argument("--seed", type=int, default=1)
+    ap.add_argument("--cfg", nargs="*", default=[])
+    ap.add_argument("--out", type=Path, default=None, help="JSON summary")
+    ns = ap.parse_args(argv)
+    r = run(ns.ticks, ns.worlds, ns.seed, tuple(ns.cfg))
+    print(f"\n{ns.ticks} ticks x {ns.worlds} worlds {' '.join(ns.cfg)} (no local vision), {r['wall_seconds']} s\n")
+    print(f"| filter | mean NEES | median | ensemble windows inside | sliding ({WINDOW} x B) inside |")
+    print("|---|---|---|---|---|")
+    for name, f in r["filters"].items():
+        print(f"| {name} | {_f3(f['mean_nees'])} | {_f3(f['median_nees'])} | {_f3(f['ensemble_inside'])} of "
+              f"{f['windows']} | {_f3(f['sliding_inside'])} of {f['sliding_windows']} |")
+    if ns.out:
+        r.pop("nees")
+        ns.out.write_text(json.dumps(r, indent=1) + "\n")
+    return 0
+
+
+if __name__ == "__main__":
+    sys.exit(main(sys.argv[1:]))
