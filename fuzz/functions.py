@@ -484,6 +484,10 @@ def run(pairs: list[str], samples: int, seed: int, progress: bool = True, fw: An
     cfg = config.parse_q_overrides(pairs)
     if cfg.angle_deg:
         return {"config": cfg.name, "skipped": "degree build: the replay's exact models are in radians"}
+    problems = config.resolve(cfg).problems
+    if problems:
+        # ranges beyond int32 cannot even be drawn from; make prove fails this configuration
+        return {"config": cfg.name, "skipped": "constants that do not fit their C type: " + "; ".join(problems[:3])}
     mpmath.mp.dps = max(mpmath.mp.dps, DPS)
     r = Replay(pairs, seed, fw)
     t0 = time.time()

@@ -89,3 +89,10 @@ def test_a_truncating_shift_is_seen(fw_observe, tmp_path_factory):
     for _ in range(SAMPLES):
         r.sensor()
     assert r.err.max["sensor_mm_to_m.m"] > budgets(fw_observe)["sensor_mm_to_m.m"]
+
+
+def test_configurations_the_replay_cannot_model_are_skipped_with_a_reason():
+    """The degree build (models in radians) and a configuration whose ranges leave int32
+    (Q_POS=28: no input can be drawn from them) are skipped, and say why."""
+    assert "degree" in functions.run(["ANGLE_UNIT=deg"], 1, 0, progress=False)["skipped"]
+    assert "do not fit" in functions.run(["Q_POS=28"], 1, 0, progress=False)["skipped"]
