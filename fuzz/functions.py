@@ -290,14 +290,13 @@ class Replay:
         z.theta = int(x.theta + self.rng.normal(0, 3 * sd[2]) * 2 ** self.qb["ANGLE"]) % turn
         if kind == "compass":
             axes, R = [2], {2: self.p.v("r_compass") + self.real(r_extra[2], "COV")}
-            mask = self.logged(lambda: self.lib.ekf_correct_compass(f, z.theta, r_extra[2]))
-            mask = (mask[0] == 1) << 2, mask[1]
+            rc, log = self.logged(lambda: self.lib.ekf_correct_compass(f, z.theta, r_extra[2]))
+            gated_mask = int(rc == self.lib.EKF_REJECT_GATE) << 2  # the heading's bit of a pose mask
         else:
             axes = [0, 1, 2]
             R = {i: self.p.v(f"r_{kind}_{a}") + self.real(r_extra[i], "COV") for i, a in enumerate(("x", "y", "theta"))}
             sensor = self.lib.EKF_SENSOR_GLOBAL_VISION if kind == "gv" else self.lib.EKF_SENSOR_LOCAL_VISION
-            mask = self.logged(lambda: self.lib.ekf_correct_pose(f, sensor, z, r_extra))
-        gated_mask, log = mask
+            gated_mask, log = self.logged(lambda: self.lib.ekf_correct_pose(f, sensor, z, r_extra))
         st = [self.real(x.x_m, "POS"), self.real(x.y_m, "POS"), self.real(x.theta, "ANGLE")]
         zz = [self.real(z.x_m, "POS"), self.real(z.y_m, "POS"), self.real(z.theta, "ANGLE")]
         want = scalar_updates(self.p, self.qb, st, P, zz, R, axes, gated_mask)
@@ -505,6 +504,12 @@ def run(pairs: list[str], samples: int, seed: int, progress: bool = True, fw: An
             "sites": r.err.json()}
 
 
+def save(res: dict[str, Any], path: Path = OUT) -> None:
+    """Write a replay's result (reports/fuzz/function_errors.json by default)."""
+    path.parent.mkdir(parents=True, exist_ok=True)
+    path.write_text(json.dumps(res, indent=1))
+
+
 def main(argv: list[str]) -> int:
     ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     ap.add_argument("--samples", type=int, default=SAMPLES)
@@ -513,8 +518,7 @@ def main(argv: list[str]) -> int:
     ap.add_argument("pairs", nargs="*")
     ns = ap.parse_args(argv)
     res = run(config.cli_pairs(ns.pairs), ns.samples, ns.seed)
-    ns.out.parent.mkdir(parents=True, exist_ok=True)
-    ns.out.write_text(json.dumps(res, indent=1))
+    save(res, ns.out)
     worst = sorted(res.get("sites", {}).items(), key=lambda kv: -kv[1]["max_lsb"])[:8]
     print(f"function replay: {len(res.get('sites', {}))} keys -> {ns.out}; largest: " +
           ", ".join(f"{k} {v['max_lsb']:.3g}" for k, v in worst))

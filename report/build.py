@@ -55,14 +55,11 @@ def document(cfg: config.QConfig, prove_summary: Path | None = None, fuzz_dir: P
 def replay_functions(cfg: config.QConfig) -> dict[str, Any]:
     """Run the function-level replay of this configuration (fuzz/functions.py, about a minute)
     and keep its result beside the campaign's in reports/fuzz/."""
-    import json
-
     from fuzz import functions
 
     print(f"report: no function replay of {cfg.name}: running it ({functions.SAMPLES} calls per function)")
     r = functions.run(cfg.make_args(), functions.SAMPLES, seed=0)
-    functions.OUT.parent.mkdir(parents=True, exist_ok=True)
-    functions.OUT.write_text(json.dumps(r, indent=1))
+    functions.save(r)
     return r
 
 
