@@ -107,7 +107,7 @@ static void measure_phases(int k)
     pose_t m, z, zn;
     int32_t rx[3], l, r;
     uint32_t acc;
-    uint32_t x_mm, y_mm, th;
+    uint32_t x_mm, y_mm, th, win[2];
     int mask;
 
     copy = fw;
@@ -120,7 +120,7 @@ static void measure_phases(int k)
     bench_stop("phase/ekf_predict");
 
     bench_start();
-    lat_push(&copy.lat, &m);
+    lat_push(&copy.lat, &m, (uint32_t)fx_abs(d.dn_l), (uint32_t)fx_abs(d.dn_r));
     bench_stop("phase/latency_push");
 
     fix_near(&copy.ekf, k, &x_mm, &y_mm, &th);
@@ -128,7 +128,7 @@ static void measure_phases(int k)
         bench_fail("phase fix rejected by sensor_pose");
     }
     bench_start();
-    lat_compensate(&copy.lat, K_LAT_GV_MS, K_LAT_GV_JITTER_MS, &z, &zn, rx);
+    lat_compensate(&copy.lat, K_LAT_GV_MS, K_LAT_GV_JITTER_MS, &z, &zn, rx, win);
     bench_stop("phase/latency_compensate");
 
     acc = copy.ekf.stats.accepted;
@@ -136,7 +136,7 @@ static void measure_phases(int k)
         ekf_t e = copy.ekf, ej = copy.ekf;
         int32_t rj[3];
         bench_start();
-        mask = ekf_correct_pose(&e, EKF_SENSOR_GLOBAL_VISION, &zn, rx);
+        mask = ekf_correct_pose(&e, EKF_SENSOR_GLOBAL_VISION, &zn, rx, win);
         bench_stop("phase/correct_global_vision");
         expect_accepted(acc, e.stats.accepted, 3, "global-vision fix gated in phase/correct_global_vision");
         (void)mask;
@@ -153,9 +153,9 @@ static void measure_phases(int k)
     }
     {
         ekf_t e = copy.ekf;
-        lat_compensate(&copy.lat, K_LAT_LV_MS, K_LAT_LV_JITTER_MS, &z, &zn, rx);
+        lat_compensate(&copy.lat, K_LAT_LV_MS, K_LAT_LV_JITTER_MS, &z, &zn, rx, win);
         bench_start();
-        (void)ekf_correct_pose(&e, EKF_SENSOR_LOCAL_VISION, &zn, rx);
+        (void)ekf_correct_pose(&e, EKF_SENSOR_LOCAL_VISION, &zn, rx, win);
         bench_stop("phase/correct_local_vision");
         expect_accepted(acc, e.stats.accepted, 3, "local-vision fix gated in phase/correct_local_vision");
     }

@@ -289,6 +289,7 @@ class Prepared:
     rc: np.ndarray
     hit: np.ndarray                   # collision (accelerometer or resync)
     windows: dict[tuple[int, int], tuple[np.ndarray, np.ndarray, np.ndarray]]  # motion sums, ints
+    lat_pulses: dict[int, tuple[np.ndarray, np.ndarray]]  # latency -> each wheel's pulses in the window
     obstacles: list[list[tuple[int, int, int, int]]]  # per world: (tick, number, x_mm, y_mm)
     prev: tuple[np.ndarray, ...] | None = None  # the state before each tick (_prev, _prev_phase)
     obs_tables: tuple[np.ndarray, np.ndarray, np.ndarray] | None = None  # obstacle_tables()
@@ -403,24 +404,31 @@ class WindowSums:
         return self.sums[(older, newer)]
 
 
-def motion_windows(motion: Any, cap: int, windows: list[tuple[int, int]]
-                   ) -> dict[tuple[int, int], tuple[np.ndarray, np.ndarray, np.ndarray]]:
-    """For every tick t (after its push) and window (older, newer): the integer sums of
-    Motions.between(older, newer), the history clipped to the last `cap` ticks."""
-    T, B = motion.shape
-    cs = {}
-    for k in ("x_m", "y_m", "theta"):
+def window_sums(series: list[np.ndarray], cap: int, windows: list[tuple[int, int]]
+                ) -> dict[tuple[int, int], tuple[np.ndarray, ...]]:
+    """For every tick t (after its push) and window (older, newer): the integer sums of each
+    (T, B) series over the ticks after `older` ticks ago up to `newer` ticks ago, the history
+    clipped to the last `cap` ticks (the latency buffer's back())."""
+    T, B = series[0].shape
+    cs = []
+    for a in series:
         c = np.zeros((T + 1, B), dtype=np.int64)
-        np.cumsum(motion[k].astype(np.int64), axis=0, out=c[1:])
-        cs[k] = c
+        np.cumsum(a.astype(np.int64), axis=0, out=c[1:])
+        cs.append(c)
     t = np.arange(T)
     nn = np.minimum(t + 1, cap)
     out = {}
     for older, newer in windows:
         lo = t + 1 - np.minimum(older, nn)
         hi = t + 1 - np.minimum(newer, nn)
-        out[(older, newer)] = tuple(cs[k][hi] - cs[k][lo] for k in ("x_m", "y_m", "theta"))
+        out[(older, newer)] = tuple(c[hi] - c[lo] for c in cs)
     return out
+
+
+def motion_windows(motion: Any, cap: int, windows: list[tuple[int, int]]
+                   ) -> dict[tuple[int, int], tuple[np.ndarray, np.ndarray, np.ndarray]]:
+    """Motions.between(older, newer) of every tick, from the firmware's per-tick motions."""
+    return window_sums([motion[k] for k in ("x_m", "y_m", "theta")], cap, windows)  # type: ignore[return-value]
 
 
 def prepare(C: Checker, rec: Any, fw: Any, p: Params, radio_sample: int = 1) -> Prepared:
@@ -450,7 +458,11 @@ def prepare(C: Checker, rec: Any, fw: Any, p: Params, radio_sample: int = 1) -> 
         lat, jit = p.i(f"lat_{name}_ms"), p.i(f"lat_{name}_jitter_ms")
         wins += [(lat, 0), (lat + jit, lat - jit)]
     windows = motion_windows(tr["motion"], p.i("lat_buf_len") - 1, wins)
-    return Prepared(T, B, prep["use"], prep["gv"], prep["accepted"], dn, rc, hit, windows,
+    # each wheel's validated pulses in the window of each delayed fix (lat_pulses, latency.h)
+    lats = [p.i("lat_lv_ms"), p.i("lat_gv_ms")]
+    pw = window_sums([np.abs(dn[:, :, 0]), np.abs(dn[:, :, 1])], p.i("lat_buf_len") - 1, [(lat, 0) for lat in lats])
+    lat_pulses = {lat: pw[(lat, 0)] for lat in lats}
+    return Prepared(T, B, prep["use"], prep["gv"], prep["accepted"], dn, rc, hit, windows, lat_pulses,
                     prep["obstacles"])
 
 
@@ -464,8 +476,13 @@ def _prev(rec: Any) -> tuple[np.ndarray, np.ndarray, np.ndarray, np.ndarray, np.
     pose[0]["x_m"], pose[0]["y_m"], pose[0]["theta"] = rec.start["x_m"], rec.start["y_m"], rec.start["theta"]
     for k in COV:
         cov[0][k] = rec.start[k]
-    pl = np.concatenate([rec.start["noise_pulses_l"][None], tr["noise_pulses_l"][:-1]]).astype(np.int64)
-    pr = np.concatenate([rec.start["noise_pulses_r"][None], tr["noise_pulses_r"][:-1]]).astype(np.int64)
+    # the accumulator after the tick: the trace has it after the prediction; every correction
+    # flushes it (ekf_flush_noise), and a correction runs exactly when a fix is used
+    fixed = (tr["fix_compass"] | tr["fix_lv"] | tr["fix_gv"]).astype(bool)
+    end_l = np.where(fixed, 0, tr["noise_pulses_l"])
+    end_r = np.where(fixed, 0, tr["noise_pulses_r"])
+    pl = np.concatenate([rec.start["noise_pulses_l"][None], end_l[:-1]]).astype(np.int64)
+    pr = np.concatenate([rec.start["noise_pulses_r"][None], end_r[:-1]]).astype(np.int64)
     run = np.concatenate([rec.start["gv_gated_run"][None], tr["gv_gated_run"][:-1]]).astype(np.int64)
     out = np.zeros((T, B, 2), dtype=np.int64)
     out[1:, :, 0], out[1:, :, 1] = tr["out"]["vl_mps"][:-1], tr["out"]["vr_mps"][:-1]
@@ -565,24 +582,33 @@ def _corrections(C: Checker, rec: Any, prep: Prepared, idx: np.ndarray, fw: Any,
     n = len(flat)
     zero3 = np.zeros((n, 3)), np.zeros((n, 3, 3))
     have_c = f(prep.use["compass"]) & (x["compass_new"] != 0) & rs.compass_ok(x["compass_decideg"], p)
-    st_c = C.state_from(row["x_pred"], row["p_pred"], row["noise_pulses_l"], row["noise_pulses_r"], prun)
+    pl, pr = row["noise_pulses_l"].astype(np.int64), row["noise_pulses_r"].astype(np.int64)
+    st_c = C.state_from(row["x_pred"], row["p_pred"], pl, pr, prun)
     zc = bk.arr(x["compass_decideg"].astype(np.int64)) * bk.pi / 1800
     C._cmp("fix.compass.z", row["z_compass"], zc, 0.5 + 1e-6, "ANGLE", 0, have_c)
     zc_fw = C.real(row["z_compass"], "ANGLE")
+    st_c, Ec0 = _flush(C, st_c, have_c)
     st_c2, ec, Ec = C.correct_stage("compass", st_c, [(2, zc_fw)], [0, 0, bk.const(p.v("r_compass"))],
-                                    row["gated_compass"].astype(np.int64), have_c, 0, *zero3)
+                                    row["gated_compass"].astype(np.int64), have_c, 0, zero3[0], Ec0)
     C.cmp_state("compass", st_c2, row["x_compass"], row["p_compass"], ec, Ec, 0, have_c, st_c.th)
     win = WindowSums({k: tuple(C.real(f(a), "ANGLE" if i == 2 else "POS") for i, a in enumerate(v))
                       for k, v in prep.windows.items()})
     have_l = f(prep.use["lv"]) & (x["lv_new"] != 0) & rs.pose_ok(
         x["lv_x_mm"].astype(np.int64), x["lv_y_mm"].astype(np.int64), x["lv_theta_decideg"].astype(np.int64), p)
+    # the accumulator each fix meets: emptied by the fix before it in this tick
+    after_c = np.where(have_c, 0, pl), np.where(have_c, 0, pr)
+    win_l = tuple(f(a) for a in prep.lat_pulses[p.i("lat_lv_ms")])
     _pose_stage(C, "lv", row, x["lv_x_mm"], x["lv_y_mm"], x["lv_theta_decideg"], have_l, win,
                 p.i("lat_lv_ms"), p.i("lat_lv_jitter_ms"), row["x_compass"], row["p_compass"],
-                row["x_lv"], row["p_lv"], row["z_lv"], row["r_lv"], row["gated_lv"], prun, 0)
+                row["x_lv"], row["p_lv"], row["z_lv"], row["r_lv"], row["gated_lv"], prun, 0,
+                after_c, win_l)
     gv = {k: f(v) for k, v in prep.gv.items()}
+    after_l = tuple(np.where(have_l, 0, a) for a in after_c)
+    win_g = tuple(f(a) for a in prep.lat_pulses[p.i("lat_gv_ms")])
     _pose_stage(C, "gv", row, gv["x"], gv["y"], gv["th"], gv["have"], win,
                 p.i("lat_gv_ms"), p.i("lat_gv_jitter_ms"), row["x_lv"], row["p_lv"],
-                row["x"], row["p"], row["z_gv"], row["r_gv"], row["gated_gv"], prun, 0)
+                row["x"], row["p"], row["z_gv"], row["r_gv"], row["gated_gv"], prun, 0,
+                after_l, win_g)
 
 
 def _drive_stage(C: Checker, row: Any, pout: np.ndarray, prev_mode: np.ndarray, prev_phase: np.ndarray,
@@ -683,9 +709,26 @@ def cross_check(rec: Any, fw: Any, p: Params, idx: np.ndarray, dps: int = 50,
     return out
 
 
+# Budget of one process-noise term added to (or removed from) P: the firmware rounds
+# 10.12-10.15 once to Q_COV (0.5 LSB_c) from a Delta s rounded to Q_POS and sin/cos rounded to
+# Q_TRIG, which add below 1e-6 LSB_c (the same term as in predict_budget).
+NOISE_LSB = 0.5 + 1e-6
+
+
+def _flush(C: Checker, st: re.State, active: np.ndarray) -> tuple[re.State, np.ndarray]:
+    """The flush before a correction (ekf_flush_noise) on the active lanes, and the
+    covariance budget it starts the correction with: NOISE_LSB on the diagonal where the
+    accumulator held pulses."""
+    held = active & ((st.pulses_l + st.pulses_r) > 0)
+    E = np.zeros((len(active), 3, 3))
+    E[:, [0, 1, 2], [0, 1, 2]] = np.where(held, NOISE_LSB, 0.0)[:, None]
+    return re.flush_noise(st, active, C.p, C.b), E
+
+
 def _pose_stage(C: Checker, name: str, row: Any, xmm: Any, ymm: Any, th: Any, have: np.ndarray,
                 motions: Any, lat: int, jit: int, pose_in: Any, cov_in: Any, pose_out: Any,
-                cov_out: Any, z_fw: Any, r_fw: Any, gated: Any, run: Any, t: int) -> None:
+                cov_out: Any, z_fw: Any, r_fw: Any, gated: Any, run: Any, t: int,
+                pulses_in: tuple[np.ndarray, np.ndarray], lat_pulses: tuple[np.ndarray, np.ndarray]) -> None:
     from reference import latency as rl
 
     b, p = C.b, C.p
@@ -704,14 +747,24 @@ def _pose_stage(C: Checker, name: str, row: Any, xmm: Any, ymm: Any, th: Any, ha
     C._cmp(f"fix.{name}.theta", np.zeros(len(dz)), dz, 1.5, "ANGLE", t, have)
     for i in range(3):
         C._cmp(f"fix.{name}.r_extra", r_fw[:, i], r_extra[i], 0.5, "COV", t, have)
-    st = C.state_from(pose_in, cov_in, row["noise_pulses_l"], row["noise_pulses_r"], run)
+    st = C.state_from(pose_in, cov_in, pulses_in[0], pulses_in[1], run)
+    st, E0 = _flush(C, st, have)
+    # the update against P - Q_L, Q_L the window's noise, added back after (ekf_correct_pose):
+    # each of the two roundings of Q_L adds NOISE_LSB to the diagonal
+    windowed = have & ((lat_pulses[0] + lat_pulses[1]) > 0)
+    q_lat = re.noise_of_pulses(lat_pulses[0], lat_pulses[1], st.th, p, b)
+    re.add_diag(st, q_lat, -1, have, p, b)
+    diag = np.where(windowed, NOISE_LSB, 0.0)
+    E0[:, [0, 1, 2], [0, 1, 2]] += diag[:, None]
     pre = "gv" if name == "gv" else "lv"
     R = [b.const(p.v(f"r_{pre}_x")) + C.real(r_fw[:, 0], "COV"), b.const(p.v(f"r_{pre}_y")) + C.real(r_fw[:, 1], "COV"),
          b.const(p.v(f"r_{pre}_theta")) + C.real(r_fw[:, 2], "COV")]
     zf = (C.real(z_fw["x_m"], "POS"), C.real(z_fw["y_m"], "POS"), C.real(z_fw["theta"], "ANGLE"))
     B = len(have)
     st2, e, E = C.correct_stage(name, st, [(0, zf[0]), (1, zf[1]), (2, zf[2])], R,
-                                np.asarray(gated, dtype=np.int64), have, t, np.zeros((B, 3)), np.zeros((B, 3, 3)))
+                                np.asarray(gated, dtype=np.int64), have, t, np.zeros((B, 3)), E0)
+    re.add_diag(st2, q_lat, +1, have, p, b)
+    E[:, [0, 1, 2], [0, 1, 2]] += diag[:, None]
     if name == "gv":
         # relocalisation after a run of fully gated fixes: P re-inflated (exact)
         full = have & (np.asarray(gated) == 7)

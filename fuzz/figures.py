@@ -81,7 +81,7 @@ def reference_run(rec: Record, fw: Firmware, p: Params) -> np.ndarray:
         dn = prep.dn[t]
         inc = step(dn[:, 0], dn[:, 1], p, b)
         st, info = re.predict(st, inc, dn[:, 0], dn[:, 1], prep.hit[t], p, b)
-        mot.push(info.motion_x, info.motion_y, inc.dtheta)
+        mot.push(info.motion_x, info.motion_y, inc.dtheta, dn[:, 0], dn[:, 1])
         x = inp[t]
         have_c = prep.use["compass"][t] & (x["compass_new"] != 0) & rs.compass_ok(x["compass_decideg"], p)
         if have_c.any():
@@ -92,12 +92,14 @@ def reference_run(rec: Record, fw: Firmware, p: Params) -> np.ndarray:
         if have_l.any():
             z = (x["lv_x_mm"] / 1000.0, x["lv_y_mm"] / 1000.0, x["lv_theta_decideg"] * math.pi / 1800)
             zn, rx = rl.compensate(mot, p.i("lat_lv_ms"), p.i("lat_lv_jitter_ms"), z, b)
-            st, _, _ = re.correct_pose(st, "local", zn, rx, have_l, p, b)
+            st, _, _ = re.correct_pose(st, "local", zn, rx, have_l, p, b,
+                                       lat_pulses=mot.pulses(p.i("lat_lv_ms")))
         have_g = prep.gv["have"][t]
         if have_g.any():
             z = (prep.gv["x"][t] / 1000.0, prep.gv["y"][t] / 1000.0, prep.gv["th"][t] * math.pi / 1800)
             zn, rx = rl.compensate(mot, p.i("lat_gv_ms"), p.i("lat_gv_jitter_ms"), z, b)
-            st, _, _ = re.correct_pose(st, "global", zn, rx, have_g, p, b)
+            st, _, _ = re.correct_pose(st, "global", zn, rx, have_g, p, b,
+                                       lat_pulses=mot.pulses(p.i("lat_gv_ms")))
         out[t] = np.sqrt(np.maximum(np.stack([st.P[:, i, i] for i in range(3)], axis=1), 0.0))
     return out
 

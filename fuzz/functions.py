@@ -296,7 +296,11 @@ class Replay:
             axes = [0, 1, 2]
             R = {i: self.p.v(f"r_{kind}_{a}") + self.real(r_extra[i], "COV") for i, a in enumerate(("x", "y", "theta"))}
             sensor = self.lib.EKF_SENSOR_GLOBAL_VISION if kind == "gv" else self.lib.EKF_SENSOR_LOCAL_VISION
-            gated_mask, log = self.logged(lambda: self.lib.ekf_correct_pose(f, sensor, z, r_extra))
+            # no latency window (lat_pulses 0) and an empty accumulator: the flush and the
+            # window's noise are not called here; their sites are the process noise's, which
+            # the prediction's replay covers, and the closed-loop diff checks both paths
+            win = self.ffi.new("uint32_t[2]", [0, 0])
+            gated_mask, log = self.logged(lambda: self.lib.ekf_correct_pose(f, sensor, z, r_extra, win))
         st = [self.real(x.x_m, "POS"), self.real(x.y_m, "POS"), self.real(x.theta, "ANGLE")]
         zz = [self.real(z.x_m, "POS"), self.real(z.y_m, "POS"), self.real(z.theta, "ANGLE")]
         want = scalar_updates(self.p, self.qb, st, P, zz, R, axes, gated_mask)
@@ -321,18 +325,26 @@ class Replay:
         lo_m, hi_m = self.fw.range("tick_motion")
         lo_t, hi_t = self.fw.range("odo_dtheta")
         hist: list[tuple[int, int, int]] = []
+        pulses: list[tuple[int, int]] = []
+        enc = self.fw.k("enc_delta_max")
         for _ in range(n):
             m.x_m, m.y_m, m.theta = self.rint(lo_m, hi_m), self.rint(lo_m, hi_m), self.rint(lo_t, hi_t)
-            self.lib.lat_push(buf, m)
+            pulses.append((self.rint(0, enc), self.rint(0, enc)))
+            self.lib.lat_push(buf, m, *pulses[-1])
             hist.append((int(m.x_m), int(m.y_m), int(m.theta)))
         jit = self.rint(0, self.fw.k("lat_jitter_max_ms"))
         lat = self.rint(jit, self.fw.k("lat_buf_len") - 1 - jit)
         z = self.pose()
         z_now = self.ffi.new("pose_t *")
         r_extra = self.ffi.new("int32_t[3]")
-        _, log = self.logged(lambda: self.lib.lat_compensate(buf, lat, jit, z, z_now, r_extra))
+        win = self.ffi.new("uint32_t[2]")
+        _, log = self.logged(lambda: self.lib.lat_compensate(buf, lat, jit, z, z_now, r_extra, win))
         cap = self.fw.k("lat_buf_len") - 1  # entries beyond the start entry (reference.latency)
         hist = hist[-cap:]
+        # each wheel's pulses of the window (exact integers)
+        recent = pulses[-cap:][len(pulses[-cap:]) - min(lat, len(pulses[-cap:])):]
+        for i in range(2):
+            self.err.add("noise_pulses", win[i], mpf(sum(r[i] for r in recent)), 0, {"latency_ms": lat})
 
         def between(older: int, newer: int) -> list[Any]:
             k = len(hist)

@@ -32,10 +32,21 @@ class State:
     pulses_l: np.ndarray   # (B,) int: pulses since the last noise flush (exact integers)
     pulses_r: np.ndarray
     gv_gated_run: np.ndarray  # (B,) int
+    # the Jacobian entries (10.11) of the predictions not yet applied to P, summed: the
+    # product of their A is A with these entries (None: zero)
+    a13_sum: Array | None = None
+    a23_sum: Array | None = None
+
+    def __post_init__(self) -> None:
+        if self.a13_sum is None:
+            self.a13_sum = self.x * 0
+        if self.a23_sum is None:
+            self.a23_sum = self.x * 0
 
     def copy(self) -> "State":
         return State(self.x.copy(), self.y.copy(), self.th.copy(), self.P.copy(),
-                     self.pulses_l.copy(), self.pulses_r.copy(), self.gv_gated_run.copy())
+                     self.pulses_l.copy(), self.pulses_r.copy(), self.gv_gated_run.copy(),
+                     self.a13_sum.copy(), self.a23_sum.copy())
 
     @property
     def batch(self) -> int:
@@ -77,9 +88,11 @@ def clamp_pose(x: Array, y: Array, p: Params, b: Backend) -> tuple[Array, Array]
 class PredictInfo:
     motion_x: Array
     motion_y: Array
-    flushed: np.ndarray     # bool (B,)
+    flushed: np.ndarray     # bool (B,): the process noise was added
     a13: Array
     a23: Array
+    settled: np.ndarray     # bool (B,): P was brought up to date (4.8 with the summed Jacobian)
+    sum_margin: Array       # max |Jacobian sum| - jacobian_sum_limit: > 0 settles (m/rad)
 
 
 def jacobian(th: Array, inc: Increment, b: Backend) -> tuple[Array, Array]:
@@ -98,8 +111,14 @@ def process_noise(ds: Array, th: Array, p: Params, b: Backend) -> tuple[Array, A
 
 
 def predict(st: State, inc: Increment, dn_l: np.ndarray, dn_r: np.ndarray, collision: np.ndarray,
-            p: Params, b: Backend) -> tuple[State, PredictInfo]:
-    """One prediction step (10.8, 10.11, 4.8, 10.12-10.19) at th = th_{k-1}."""
+            p: Params, b: Backend, follow_near: np.ndarray | None = None,
+            follow_over: np.ndarray | None = None) -> tuple[State, PredictInfo]:
+    """One prediction step (10.8, 10.11, 4.8, 10.12-10.19) at th = th_{k-1}.
+
+    The covariance's prediction is deferred (ekf.h): the Jacobian entries are summed, and P
+    is brought up to date, with the summed A and then the noise, only on a collision, a noise
+    flush, or a sum beyond jacobian_sum_limit; where follow_near is true the last decision is
+    the firmware's (follow_over) instead of computed (a real sum within rounding of the limit)."""
     th = st.th
     # (10.8): x + Dx cos(-(th + pi/2)) - Dy sin(-(th + pi/2)), y - Dy cos(..) - Dx sin(..)
     t = -(th + b.pi / 2)
@@ -107,31 +126,43 @@ def predict(st: State, inc: Increment, dn_l: np.ndarray, dn_r: np.ndarray, colli
     my = -inc.dy * b.cos(t) - inc.dx * b.sin(t)
     x, y = clamp_pose(st.x + mx, st.y + my, p, b)
     th_new = angles.normalize(th + inc.dtheta, b)
-    # (4.8) P- = A P A^T with (10.11)
+    # (10.11), summed over the predictions since P was last brought up to date (4.8 deferred)
     a13, a23 = jacobian(th, inc, b)
-    A = _zeros33(st.batch, b)
+    s13, s23 = st.a13_sum + a13, st.a23_sum + a23
+    # (10.19) / (10.12-10.15) with the distance accumulated until representable (10.5)
+    pl = np.where(collision, 0, st.pulses_l + np.abs(dn_l))
+    pr = np.where(collision, 0, st.pulses_r + np.abs(dn_r))
+    flush = (~collision) & (pl + pr >= p.i("noise_flush_pulses"))
+    lim = b.const(p.v("jacobian_sum_limit"))
+    big = b.where(abs(s13) > abs(s23), abs(s13), abs(s23))
+    over = np.asarray(big > lim, dtype=bool)
+    if follow_over is not None:
+        over = np.where(follow_near, follow_over, over)
+    settle = collision | flush | over
+    fx, fy, ft = noise_of_pulses(pl, pr, th, p, b)
+    pmax = b.const(p.v("p_max"))
+    zero = b.const(0)
+    Q = [b.where(collision, pmax, b.where(flush, f, zero)) for f in (fx, fy, ft)]
+    P = propagated(st.P, s13, s23, b)                                  # (4.8) once
+    for i in range(3):
+        P[:, i, i] = P[:, i, i] + Q[i]
+    P = np.where(settle[:, None, None], saturate(P, p, b), st.P)
+    pl = np.where(flush, 0, pl)
+    pr = np.where(flush, 0, pr)
+    new = State(x, y, th_new, P, pl, pr, st.gv_gated_run.copy(),
+                b.where(settle, zero, s13), b.where(settle, zero, s23))
+    return new, PredictInfo(mx, my, flush, a13, a23, settle, big - lim)
+
+
+def propagated(P: Array, a13: Array, a23: Array, b: Backend) -> Array:
+    """(4.8) P- = A P A^T with the A of (10.11): the identity but A13 = a13, A23 = a23."""
+    A = _zeros33(P.shape[0], b)
     one = b.const(1)
     for i in range(3):
         A[:, i, i] = one
     A[:, 0, 2] = a13
     A[:, 1, 2] = a23
-    P = np.matmul(np.matmul(A, st.P), np.transpose(A, (0, 2, 1)))
-    # (10.19) / (10.12-10.15) with the distance accumulated until representable (10.5)
-    pl = np.where(collision, 0, st.pulses_l + np.abs(dn_l))
-    pr = np.where(collision, 0, st.pulses_r + np.abs(dn_r))
-    flush = (~collision) & (pl + pr >= p.i("noise_flush_pulses"))
-    ds = b.arr(pl) * b.const(p.m_per_pulse_l) + b.arr(pr) * b.const(p.m_per_pulse_r)
-    fx, fy, ft = process_noise(ds, th, p, b)
-    pmax = b.const(p.v("p_max"))
-    zero = b.const(0)
-    Q = [b.where(collision, pmax, b.where(flush, f, zero)) for f in (fx, fy, ft)]
-    for i in range(3):
-        P[:, i, i] = P[:, i, i] + Q[i]
-    P = saturate(P, p, b)
-    pl = np.where(flush, 0, pl)
-    pr = np.where(flush, 0, pr)
-    new = State(x, y, th_new, P, pl, pr, st.gv_gated_run.copy())
-    return new, PredictInfo(mx, my, flush, a13, a23)
+    return np.matmul(np.matmul(A, P), np.transpose(A, (0, 2, 1)))
 
 
 @dataclasses.dataclass
@@ -175,21 +206,68 @@ def correct_scalar(st: State, axis: int, z: Array, r: Array, active: np.ndarray,
     return new, CorrectInfo(np.asarray(gated, dtype=bool) & active, margin, nu, S, K)
 
 
+def noise_of_pulses(pulses_l: np.ndarray, pulses_r: np.ndarray, th: Array, p: Params, b: Backend
+              ) -> tuple[Array, Array, Array]:
+    """(10.12-10.15) for the distance of these pulses of both wheels, at heading th."""
+    ds = b.arr(np.asarray(pulses_l)) * b.const(p.m_per_pulse_l) + b.arr(np.asarray(pulses_r)) * b.const(p.m_per_pulse_r)
+    return process_noise(ds, th, p, b)
+
+
+def add_diag(st: State, q: tuple[Array, Array, Array], sign: int, active: np.ndarray, p: Params,
+              b: Backend) -> None:
+    """P +- diag(q) on the active lanes, in place: adding saturates into P's ranges, removing
+    keeps the diagonal >= 0 (the firmware's cov_add_diag and cov_sub_diag)."""
+    P = st.P.copy()
+    zero = b.const(0)
+    for i in range(3):
+        v = P[:, i, i] + q[i] if sign > 0 else P[:, i, i] - q[i]
+        P[:, i, i] = v if sign > 0 else b.where(v < zero, zero, v)
+    if sign > 0:
+        P = saturate(P, p, b)
+    st.P = np.where(active[:, None, None], P, st.P)
+
+
+def flush_cov(st: State, active: np.ndarray, p: Params, b: Backend) -> State:
+    """Before a correction: P brought up to date (ekf_flush_cov), the deferred prediction
+    (4.8 with the summed Jacobian) and then the process noise of the pulses accumulated
+    since the last flush (10.5, 10.12-10.15 at the current heading); both accumulators
+    emptied (active lanes)."""
+    new = st.copy()
+    new.P = np.where(active[:, None, None], propagated(st.P, st.a13_sum, st.a23_sum, b), st.P)
+    add_diag(new, noise_of_pulses(st.pulses_l, st.pulses_r, st.th, p, b), +1, active, p, b)
+    zero = b.const(0)
+    new.pulses_l = np.where(active, 0, st.pulses_l)
+    new.pulses_r = np.where(active, 0, st.pulses_r)
+    new.a13_sum = b.where(active, zero, st.a13_sum)
+    new.a23_sum = b.where(active, zero, st.a23_sum)
+    return new
+
+
 def correct_pose(st: State, sensor: str, z: tuple[Array, Array, Array], r_extra: tuple[Array, Array, Array],
                  active: np.ndarray, p: Params, b: Backend,
-                 follow: np.ndarray | None = None, follow_gated: np.ndarray | None = None
+                 follow: np.ndarray | None = None, follow_gated: np.ndarray | None = None,
+                 lat_pulses: tuple[np.ndarray, np.ndarray] | None = None
                  ) -> tuple[State, list[CorrectInfo], np.ndarray]:
     """Table 10.1, local or global vision: H = I, R diagonal -> three scalar updates in
-    x, y, theta order.  Returns the infos, and whether P was re-inflated (relocalised).
+    x, y, theta order, after the noise flush (10.5).  A fix taken L ms ago is updated against
+    the covariance of that time, P - Q_L, where Q_L is the process noise of the window's
+    encoder pulses lat_pulses (left, right; None: no latency), and Q_L is added back after
+    (4.2.2).  Returns the infos, and whether P was re-inflated (relocalised).
 
     follow_gated, if given, is (B, 3): the firmware's gate decisions per component."""
     pre = "gv" if sensor == "global" else "lv"
     R = [b.const(p.v(f"r_{pre}_x")), b.const(p.v(f"r_{pre}_y")), b.const(p.v(f"r_{pre}_theta"))]
+    st = flush_cov(st, active, p, b)
+    q_lat = None if lat_pulses is None else noise_of_pulses(lat_pulses[0], lat_pulses[1], st.th, p, b)
+    if q_lat is not None:
+        add_diag(st, q_lat, -1, active, p, b)
     infos = []
     for axis in range(3):
         fg = None if follow_gated is None else follow_gated[:, axis]
         st, info = correct_scalar(st, axis, z[axis], R[axis] + r_extra[axis], active, p, b, follow, fg)
         infos.append(info)
+    if q_lat is not None:
+        add_diag(st, q_lat, +1, active, p, b)
     reloc = np.zeros(st.batch, dtype=bool)
     if sensor == "global":
         all_gated = infos[0].gated & infos[1].gated & infos[2].gated
@@ -208,7 +286,8 @@ def correct_pose(st: State, sensor: str, z: tuple[Array, Array, Array], r_extra:
 def correct_compass(st: State, z: Array, r_extra: Array, active: np.ndarray, p: Params, b: Backend,
                     follow: np.ndarray | None = None, follow_gated: np.ndarray | None = None
                     ) -> tuple[State, CorrectInfo]:
-    """Table 10.1, compass: z = (theta), H = (0 0 1)."""
+    """Table 10.1, compass: z = (theta), H = (0 0 1), after the noise flush (10.5)."""
+    st = flush_cov(st, active, p, b)
     return correct_scalar(st, 2, z, b.const(p.v("r_compass")) + r_extra, active, p, b, follow, follow_gated)
 
 

@@ -1,7 +1,9 @@
 """Latency compensation by extrapolation of the observation (4.2.2, 10.6), exact.
 
 The reference keeps the motion of every prediction (field frame, heading change) and sums
-the last L of them: z' = z + sum, R' = R + (half the motion inside the +-J spread)^2.  Like
+the last L of them: z' = z + sum, R' = R + (half the motion inside the +-J spread)^2; and
+the encoder pulses of every tick, whose sum over the window gives its process noise
+(reference.ekf.correct_pose).  Like
 the firmware, it knows no motion before start-up (the buffer holds K_LAT_BUF_LEN entries,
 one of which is the start), so a latency longer than the history uses the whole history.
 """
@@ -23,14 +25,28 @@ class Motions:
         self.mx: list[Array] = []
         self.my: list[Array] = []
         self.mt: list[Array] = []
+        self.nl: list[np.ndarray] = []
+        self.nr: list[np.ndarray] = []
         self.batch = batch
 
-    def push(self, mx: Array, my: Array, mt: Array) -> None:
+    def push(self, mx: Array, my: Array, mt: Array, dn_l: np.ndarray | None = None,
+             dn_r: np.ndarray | None = None) -> None:
+        """One tick's motion and encoder changes (None: no pulses counted)."""
+        zero = np.zeros(self.batch, dtype=np.int64)
         self.mx.append(mx)
         self.my.append(my)
         self.mt.append(mt)
+        self.nl.append(zero if dn_l is None else np.abs(np.asarray(dn_l, dtype=np.int64)))
+        self.nr.append(zero if dn_r is None else np.abs(np.asarray(dn_r, dtype=np.int64)))
         if len(self.mx) > self.cap:
-            del self.mx[0], self.my[0], self.mt[0]
+            del self.mx[0], self.my[0], self.mt[0], self.nl[0], self.nr[0]
+
+    def pulses(self, ticks: int) -> tuple[np.ndarray, np.ndarray]:
+        """Each wheel's encoder pulses in the last `ticks` ticks (clipped to the history)."""
+        n = len(self.nl)
+        lo = n - min(ticks, n)
+        zero = np.zeros(self.batch, dtype=np.int64)
+        return sum(self.nl[lo:], zero), sum(self.nr[lo:], zero)
 
     def between(self, older: int, newer: int) -> tuple[Array, Array, Array]:
         """Sum of the motions of the ticks after `older` ticks ago up to `newer` ticks ago

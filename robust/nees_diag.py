@@ -9,18 +9,26 @@ twins of the filter (reference/ekf.py, latency.py, odometry.py: the equations, n
 on the same encoder counts and fixes, free-running from the firmware's start state:
 
 * "as the firmware": the same decisions, flush of the process noise every
-  K_NOISE_FLUSH_PULSES pulses (10.5), latency compensation (10.6); differs from the firmware
-  by the fixed-point arithmetic only;
+  K_NOISE_FLUSH_PULSES pulses and before every correction (10.5), latency compensation
+  (10.6) with each fix updated against P less its window's process noise; differs from the
+  firmware by the fixed-point arithmetic only;
 * "as the firmware, P rounded to Q_COV": the same, with P put on the firmware's covariance
   grid after each prediction and each fix: how much of the fixed-point part is P's quantisation;
+* "as the firmware, P rounded at fixes only": P put on the grid after each fix but carried
+  exactly through the predictions in between: what a covariance prediction deferred to the
+  next fix (the product of the ticks' A of 10.11, which is A with the summed entries) would
+  leave of that part;
 * "noise every tick": the process noise added to P on every tick it accrues (no flush
   threshold), everything else the same;
 * "fixes without delay": the global-vision fix replaced by the same noise added to the true
-  pose *now* (no latency, so no compensation and no widening), flush as the firmware;
+  pose *now* (no latency, so no compensation, no widening and no window noise), flush as the
+  firmware;
 * "both": noise every tick and fixes without delay: the filter of the textbook, for which the
   truth's model is exact (up to the linearisation and the gate).
 
-Each is scored by the same NEES samples and the same tests (robust.soak.analyse), so the
+Every NEES, the firmware's and the twins', is taken against the filter's covariance now: P
+plus the noise accrued since the last flush, which the next correction flushes first.  Each
+is scored by the same NEES samples and the same tests (robust.soak.analyse), so the
 differences between the rows are what each design decision costs in consistency.
 """
 from __future__ import annotations
@@ -37,12 +45,14 @@ import numpy as np
 
 from robust.soak import SAMPLE_TICKS, WINDOW, Consistency, _f3, analyse, autocorrelation
 
-VARIANTS = {  # name: (process noise every tick, fixes without delay, P rounded to Q_COV)
-    "as the firmware": (False, False, False),
-    "as the firmware, P rounded to Q_COV": (False, False, True),
-    "noise every tick": (True, False, False),
-    "fixes without delay": (False, True, False),
-    "both": (True, True, False),
+VARIANTS = {  # name: (process noise every tick, fixes without delay, P rounded to Q_COV: None,
+    #                "step" after every prediction and fix, "fix" after every fix only)
+    "as the firmware": (False, False, None),
+    "as the firmware, P rounded to Q_COV": (False, False, "step"),
+    "as the firmware, P rounded at fixes only": (False, False, "fix"),
+    "noise every tick": (True, False, None),
+    "fixes without delay": (False, True, None),
+    "both": (True, True, None),
 }
 TEXTBOOK = "both"  # the filter for which the consistency run's truth model is exact
 
@@ -63,7 +73,7 @@ def _twin_params(p: Any, every_tick: bool) -> Any:
 class Twin:
     """One float64 filter of the reference model on the firmware's inputs."""
 
-    def __init__(self, w: Consistency, every_tick: bool, no_delay: bool, round_p: bool) -> None:
+    def __init__(self, w: Consistency, every_tick: bool, no_delay: bool, round_p: str | None) -> None:
         from reference import ekf as re
         from reference import latency as rl
         from reference.backend import F64
@@ -71,10 +81,11 @@ class Twin:
         self.b = b = F64()
         self.p = _twin_params(w.p, every_tick)
         self.no_delay = no_delay
-        # round_p: P put on the firmware's Q_COV grid after the prediction and after each
-        # correction (not inside the three scalar updates of a fix): how much of the
-        # firmware's excess is the covariance's quantisation
+        # round_p: P put on the firmware's Q_COV grid after each correction (not inside the
+        # three scalar updates of a fix) and, with "step", after each prediction: how much of
+        # the firmware's excess is the covariance's quantisation
         self.lsb = 2.0 ** -w.qc if round_p else 0.0
+        self.round_predictions = round_p == "step"
         e = w.state["ekf"]
         qp, qa, qc = 2.0 ** w.qp, 2.0 ** w.qa, 2.0 ** w.qc
         P = np.zeros((w.B, 3, 3))
@@ -96,8 +107,9 @@ class Twin:
         p, b = self.p, self.b
         inc = (ro.step_arc if p.cfg.odo_arc else ro.step_segment)(dn[:, 0], dn[:, 1], p, b)
         self.st, info = re.predict(self.st, inc, dn[:, 0], dn[:, 1], np.zeros(len(dn), dtype=bool), p, b)
-        self.mot.push(info.motion_x, info.motion_y, inc.dtheta)
-        self._round()
+        self.mot.push(info.motion_x, info.motion_y, inc.dtheta, dn[:, 0], dn[:, 1])
+        if self.round_predictions:
+            self._round()
         c = inp["compass_new"] != 0
         if c.any():
             self.st, _ = re.correct_compass(self.st, inp["compass_decideg"] * math.pi / 1800, 0.0, c, p, b)
@@ -107,10 +119,12 @@ class Twin:
                 zn = (truth[:, 0] + noise_gv[:, 0], truth[:, 1] + noise_gv[:, 1],
                       (truth[:, 2] + noise_gv[:, 2]) % (2 * math.pi))
                 rx: Any = (0.0, 0.0, 0.0)
+                win = None
             else:
                 zn, rx = rl.compensate(self.mot, p.i("lat_gv_ms"), p.i("lat_gv_jitter_ms"),
                                        (z_gv[:, 0], z_gv[:, 1], z_gv[:, 2]), b)
-            self.st, _, _ = re.correct_pose(self.st, "global", zn, rx, gv, p, b)
+                win = self.mot.pulses(p.i("lat_gv_ms"))
+            self.st, _, _ = re.correct_pose(self.st, "global", zn, rx, gv, p, b, lat_pulses=win)
             self._round()
 
     def _round(self) -> None:
@@ -118,7 +132,9 @@ class Twin:
             self.st.P = np.round(self.st.P / self.lsb) * self.lsb
 
     def nees(self, truth: np.ndarray) -> np.ndarray:
-        st = self.st
+        from reference import ekf as re
+
+        st = re.flush_noise(self.st, np.ones(self.st.batch, dtype=bool), self.p, self.b)  # a copy
         err = np.stack([st.x - truth[:, 0], st.y - truth[:, 1],
                         (st.th - truth[:, 2] + math.pi) % (2 * math.pi) - math.pi], axis=1)
         return np.einsum("bi,bi->b", err, np.linalg.solve(st.P, err[:, :, None])[:, :, 0])

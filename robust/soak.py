@@ -152,9 +152,10 @@ class Worlds:
 
     def nees(self) -> dict[str, np.ndarray]:
         """Per world, now: the NEES e' P^-1 e (e = estimate - true pose, heading wrapped to
-        [-pi, pi)), the same with the process noise the firmware has accumulated but not yet
-        flushed into P added (a diagnosis of the flush of 10.5), each component's e_i^2 / P_ii,
-        and P's smallest eigenvalue in LSB of Q_COV (all float64)."""
+        [-pi, pi)) against the filter's covariance now, P plus the process noise accrued
+        since the last flush (which the next correction flushes first, ekf_flush_noise); the
+        same against P as stored (a diagnosis of the lumped flush of 10.5); each component's
+        e_i^2 / P_ii of the covariance now; P's smallest eigenvalue in LSB of Q_COV (float64)."""
         from reference.backend import F64
         from reference.ekf import process_noise
 
@@ -180,8 +181,8 @@ class Worlds:
         def quad(M: np.ndarray) -> np.ndarray:
             return np.einsum("bi,bi->b", err, np.linalg.solve(M, err[:, :, None])[:, :, 0])
 
-        comp = err ** 2 / np.stack([P[:, 0, 0], P[:, 1, 1], P[:, 2, 2]], axis=1)
-        return {"nees": quad(P), "nees_flushed": quad(Pf), "components": comp,
+        comp = err ** 2 / np.stack([Pf[:, 0, 0], Pf[:, 1, 1], Pf[:, 2, 2]], axis=1)
+        return {"nees": quad(Pf), "nees_stored": quad(P), "components": comp,
                 "min_eig": np.linalg.eigvalsh(P)[:, 0] * c}
 
 
@@ -399,7 +400,7 @@ class Sampler:
     """The NEES rows of a run, every SAMPLE_TICKS ticks."""
 
     def __init__(self) -> None:
-        self.rows: dict[str, list[np.ndarray]] = {"nees": [], "nees_flushed": [], "components": []}
+        self.rows: dict[str, list[np.ndarray]] = {"nees": [], "nees_stored": [], "components": []}
         self.min_eig = math.inf
 
     def take(self, w: Worlds) -> None:
@@ -732,13 +733,14 @@ def _strip(a: dict[str, Any]) -> dict[str, Any]:
 
 def consistency_analysis(r: dict[str, Any]) -> dict[str, Any]:
     """The tests of the consistency run: the ensemble over the worlds at each sample time
-    (window 1) and sliding windows, on the NEES and, as a diagnosis, on the NEES with the
-    unflushed process noise added; per-component means and the autocorrelation."""
-    nees, nf, comp = r["nees"], r["nees_flushed"], r["components"]
+    (window 1) and sliding windows, on the NEES and, as a diagnosis, on the NEES against P
+    as stored (without the noise accrued since the last flush); per-component means and the
+    autocorrelation."""
+    nees, nf, comp = r["nees"], r["nees_stored"], r["components"]
     runs = {"ensemble, 1 sample time x B worlds": analyse(nees, window=1),
             f"sliding, {WINDOW} sample times x B worlds": analyse(nees),
-            "ensemble, unflushed noise added to P": analyse(nf, window=1),
-            "sliding, unflushed noise added to P": analyse(nf)}
+            "ensemble, P as stored (accrued noise not flushed)": analyse(nf, window=1),
+            "sliding, P as stored (accrued noise not flushed)": analyse(nf)}
     acf = {lag: float(np.mean(autocorrelation(nees, lag // SAMPLE_TICKS) or [math.nan])) for lag in ACF_LAGS_TICKS}
     return {"runs": runs, "acf": acf,
             "component_means": [float(c) for c in comp.reshape(-1, 3).mean(axis=0)] if comp.size else None,
@@ -749,7 +751,7 @@ def write_report(r: dict[str, Any], c: dict[str, Any] | None, out: Path, img: Pa
     """soak.json and soak.md from the raw results of both runs (c may be None: not run);
     the plots into img."""
     nees, quiet = r.pop("nees"), r.pop("quiet")
-    nf, comp = r.pop("nees_flushed"), r.pop("components")
+    nf, comp = r.pop("nees_stored"), r.pop("components")
     runs = {"all samples": analyse(nees),
             "quiet samples": analyse(nees, quiet)} if nees.shape[0] else {}
     rec = recovery(nees, r["episodes"]) if nees.shape[0] else {}
@@ -766,9 +768,9 @@ def write_report(r: dict[str, Any], c: dict[str, Any] | None, out: Path, img: Pa
     if c is not None:
         ca = consistency_analysis(c)
         if img is not None and ca["runs"]["ensemble, 1 sample time x B worlds"].get("windows"):
-            plot_consistency({k: v for k, v in ca["runs"].items() if "unflushed" not in k}, c["nees"],
+            plot_consistency({k: v for k, v in ca["runs"].items() if "as stored" not in k}, c["nees"],
                              ca["acf"], img / "soak_consistency.png")
-        cs = {k: v for k, v in c.items() if k not in ("nees", "nees_flushed", "components")}
+        cs = {k: v for k, v in c.items() if k not in ("nees", "nees_stored", "components")}
         cs.update({"nees": {k: _strip(v) for k, v in ca["runs"].items()}, "acf": ca["acf"],
                    "component_means": ca["component_means"], "window_test": ca["window_test"]})
         summary["consistency"] = cs
@@ -870,7 +872,7 @@ def _load_raw(path: Path, arrays: tuple[str, ...]) -> dict[str, Any]:
     return r
 
 
-ARRAYS = ("nees", "nees_flushed", "components")
+ARRAYS = ("nees", "nees_stored", "components")
 
 
 def main(argv: list[str]) -> int:

@@ -399,12 +399,13 @@ def test_relocalisation_after_gated_run(fw):
     f = c_state(fw, 1 << F.p, 1 << F.p, 0, {"xx": small, "xy": 0, "xt": 0, "yy": small, "yt": 0, "tt": small})
     z = fw.ffi.new("pose_t *", {"x_m": 2 << F.p, "y_m": 3 << (F.p - 1), "theta": fw.k("angle_half")})
     r0 = fw.ffi.new("int32_t[3]", [0, 0, 0])
+    w0 = fw.ffi.new("uint32_t[2]", [0, 0])
     n = fw.k("gate_reset_count")
     for i in range(n):
-        mask = fw.lib.ekf_correct_pose(f, fw.lib.EKF_SENSOR_GLOBAL_VISION, z, r0)
+        mask = fw.lib.ekf_correct_pose(f, fw.lib.EKF_SENSOR_GLOBAL_VISION, z, r0, w0)
         assert mask == 7
     assert f.stats.relocalisations == 1 and f.p.xx == fw.k("p_max")
-    assert fw.lib.ekf_correct_pose(f, fw.lib.EKF_SENSOR_GLOBAL_VISION, z, r0) == 0
+    assert fw.lib.ekf_correct_pose(f, fw.lib.EKF_SENSOR_GLOBAL_VISION, z, r0, w0) == 0
     assert abs(f.x.x_m - (2 << F.p)) < 0.01 * 2 ** F.p
 
 
@@ -417,8 +418,9 @@ def test_partly_gated_fixes_do_not_relocalise(fw):
     f = c_state(fw, 1 << F.p, 1 << F.p, 0, {"xx": small, "xy": 0, "xt": 0, "yy": small, "yt": 0, "tt": small})
     z = fw.ffi.new("pose_t *", {"x_m": 1 << F.p, "y_m": 1 << F.p, "theta": fw.k("angle_half")})
     r0 = fw.ffi.new("int32_t[3]", [0, 0, 0])
+    w0 = fw.ffi.new("uint32_t[2]", [0, 0])
     for _ in range(2 * fw.k("gate_reset_count")):
-        assert fw.lib.ekf_correct_pose(f, fw.lib.EKF_SENSOR_GLOBAL_VISION, z, r0) == 4
+        assert fw.lib.ekf_correct_pose(f, fw.lib.EKF_SENSOR_GLOBAL_VISION, z, r0, w0) == 4
         assert f.gv_gated_run == 0
     assert f.stats.relocalisations == 0 and f.p.tt == small and f.p.xx <= small
 
@@ -453,9 +455,10 @@ def test_sequential_scalar_updates_equal_joint_update(pq):
 
 def test_reference_ekf_agrees_with_filterpy(pq):
     """The reference EKF (prediction 10.8/10.11/4.8 with the noise model, corrections of
-    Table 10.1) against FilterPy's ExtendedKalmanFilter fed the same matrices: an
-    independent implementation of the filter equations.  Agreement to 1e-9 over a drive
-    with fixes (gate and clamps inactive)."""
+    Table 10.1, the noise flush before a correction, the update of a delayed fix against
+    P - Q_L) against FilterPy's ExtendedKalmanFilter fed the same matrices: an independent
+    implementation of the filter equations.  Agreement to 1e-9 over a drive with fixes (gate
+    and clamps inactive)."""
     from filterpy.kalman import ExtendedKalmanFilter
 
     from reference import odometry as ro
@@ -470,6 +473,14 @@ def test_reference_ekf_agrees_with_filterpy(pq):
     R = np.diag([float(pq.v("r_gv_x")), float(pq.v("r_gv_y")), float(pq.v("r_gv_theta"))])
     acc_l = acc_r = 0  # the test's own pulse accumulator (10.5)
     flush = pq.i("noise_flush_pulses")
+    lat = pq.i("lat_gv_ms")
+    hist: list[tuple[int, int]] = []  # pulses of every tick, for the latency window
+
+    def q_of(pl: int, pr: int, th: float) -> np.ndarray:
+        ds = float(pq.m_per_pulse_l) * pl + float(pq.m_per_pulse_r) * pr
+        vx, vy, vt = float(pq.v("c_x")) * ds, float(pq.v("c_y")) * ds, float(pq.v("c_theta")) * ds
+        return np.diag([vx * abs(math.cos(th)) + vy * abs(math.sin(th)),
+                        vx * abs(math.sin(th)) + vy * abs(math.cos(th)), vt])
     for tick in range(400):
         dn_l, dn_r = int(rng.integers(60, 140)), int(rng.integers(60, 140))
         inc = ro.step_segment(np.array([dn_l]), np.array([dn_r]), pq, B)
@@ -484,24 +495,91 @@ def test_reference_ekf_agrees_with_filterpy(pq):
                          (th + dth) % (2 * math.pi)])
         Q = np.zeros((3, 3))
         acc_l, acc_r = acc_l + dn_l, acc_r + dn_r
+        hist.append((dn_l, dn_r))
         if acc_l + acc_r >= flush:
-            ds = float(pq.m_per_pulse_l) * acc_l + float(pq.m_per_pulse_r) * acc_r
-            vx, vy, vt = float(pq.v("c_x")) * ds, float(pq.v("c_y")) * ds, float(pq.v("c_theta")) * ds
-            Q = np.diag([vx * abs(math.cos(th)) + vy * abs(math.sin(th)),
-                         vx * abs(math.sin(th)) + vy * abs(math.cos(th)), vt])
+            Q = q_of(acc_l, acc_r, th)
             acc_l = acc_r = 0
         assert bool(info.flushed[0]) == bool(Q[0, 0] > 0)
         kf.P = F @ kf.P @ F.T + Q
         if tick % 33 == 32:
             z = np.array([float(st.x[0]) + rng.normal() * 0.01, float(st.y[0]) + rng.normal() * 0.01,
                           (float(st.th[0]) + rng.normal() * 0.01) % (2 * math.pi)])
+            # every other fix delayed by the latency of global vision
+            delayed = tick % 66 == 65
+            win = tuple(np.array([sum(h[i] for h in hist[-lat:])]) for i in (0, 1)) if delayed else None
             st, _, _ = re.correct_pose(st, "global", tuple(B.arr([v]) for v in z),
-                                       tuple(B.arr([0]) for _ in range(3)), np.array([True]), pq, B)
+                                       tuple(B.arr([0]) for _ in range(3)), np.array([True]), pq, B,
+                                       lat_pulses=win)
+            kf.P = kf.P + q_of(acc_l, acc_r, kf.x[2])  # the flush before a correction (10.5)
+            acc_l = acc_r = 0
+            q_lat = q_of(int(win[0][0]), int(win[1][0]), kf.x[2]) if win else np.zeros((3, 3))
+            kf.P = kf.P - q_lat
             kf.update(z, HJacobian=lambda x: np.eye(3), Hx=lambda x: x, R=R,
                       residual=lambda a, b: np.array([a[0] - b[0], a[1] - b[1],
                                                       (a[2] - b[2] + math.pi) % (2 * math.pi) - math.pi]))
+            kf.P = kf.P + q_lat
             kf.x[2] %= 2 * math.pi
         assert abs(float(st.x[0]) - kf.x[0]) < 1e-9
         assert abs(float(st.y[0]) - kf.x[1]) < 1e-9
         assert abs(float(ra.diff(st.th, B.arr([kf.x[2]]), B)[0])) < 1e-9
         assert np.max(np.abs(np.array(st.P[0], dtype=float) - kf.P)) < 1e-9
+
+
+# --- the noise flush before a correction and the update of a delayed fix (ekf.h) -------------
+
+def _noise(fw, pl: int, pr: int, theta: int) -> tuple[int, int, int]:
+    """ekf_process_noise of these pulses at heading theta, as the firmware computes it."""
+    s, c = fw.ffi.new("int32_t *"), fw.ffi.new("int32_t *")
+    fw.lib.angle_sincos(theta, s, c)
+    q = [fw.ffi.new("int32_t *") for _ in range(3)]
+    fw.lib.ekf_process_noise(fw.lib.ekf_noise_ds(pl, pr), s[0], c[0], *q)
+    return q[0][0], q[1][0], q[2][0]
+
+
+def test_compass_correction_flushes_the_accrued_noise(fw):
+    """10.5 with the flush before every correction: a compass fix first adds the noise of the
+    pulses accrued since the last flush (at the current heading) to P and empties the
+    accumulator.  With P diagonal the compass update leaves P_xx, P_yy alone, so they grow by
+    exactly the flushed q_x, q_y (mutant ekf_flush_skipped)."""
+    F = Fmt(fw)
+    small = 1 << 10
+    th = fw.k("angle_half") // 3
+    pl, pr = fw.k("noise_flush_pulses") // 3, fw.k("noise_flush_pulses") // 2
+    f = c_state(fw, 1 << F.p, 1 << F.p, th, {"xx": small, "xy": 0, "xt": 0, "yy": small, "yt": 0, "tt": small},
+                pl, pr)
+    qx, qy, qt = _noise(fw, pl, pr, th)
+    assert qx > 0 and qy > 0 and qt > 0
+    assert fw.lib.ekf_correct_compass(f, th, 0) == fw.lib.EKF_ACCEPTED
+    assert (f.noise_pulses_l, f.noise_pulses_r, f.stats.noise_flushes) == (0, 0, 1)
+    assert (f.p.xx, f.p.yy) == (small + qx, small + qy)
+    assert small < f.p.tt < small + qt  # the fix lowered the flushed heading variance
+
+
+def test_delayed_fix_is_updated_against_P_less_the_window_noise(fw):
+    """4.2.2 / 10.6: a global-vision fix whose window held encoder pulses is the update of
+    P - Q_L with Q_L added back afterwards, exactly: the same call with no window on a P
+    lowered by Q_L beforehand, plus Q_L.  And it differs from the update of P itself, the
+    decision the consistency run measured: the covariance after it is larger (mutant
+    ekf_window_noise_kept_x)."""
+    F = Fmt(fw)
+    th = fw.k("angle_half") // 5
+    cov = {"xx": 3000, "xy": 40, "xt": -25, "yy": 2500, "yt": 30, "tt": 6000}
+    win_l, win_r = 82 * 40, 82 * 55  # 82 ticks of 40 and 55 pulses
+    q = _noise(fw, win_l, win_r, th)
+    z = fw.ffi.new("pose_t *", {"x_m": (1 << F.p) + 300, "y_m": (1 << F.p) - 200, "theta": th + 50})
+    r0 = fw.ffi.new("int32_t[3]", [0, 0, 0])
+    gv = fw.lib.EKF_SENSOR_GLOBAL_VISION
+
+    def run(c: dict[str, int], win: tuple[int, int]):
+        f = c_state(fw, 1 << F.p, 1 << F.p, th, c)
+        assert fw.lib.ekf_correct_pose(f, gv, z, r0, fw.ffi.new("uint32_t[2]", list(win))) == 0
+        return f
+
+    got = run(cov, (win_l, win_r))
+    lowered = dict(cov, xx=cov["xx"] - q[0], yy=cov["yy"] - q[1], tt=cov["tt"] - q[2])
+    want = run(lowered, (0, 0))
+    assert (got.x.x_m, got.x.y_m, got.x.theta) == (want.x.x_m, want.x.y_m, want.x.theta)
+    assert (got.p.xx, got.p.yy, got.p.tt) == (want.p.xx + q[0], want.p.yy + q[1], want.p.tt + q[2])
+    assert (got.p.xy, got.p.xt, got.p.yt) == (want.p.xy, want.p.xt, want.p.yt)
+    plain = run(cov, (0, 0))
+    assert got.p.xx > plain.p.xx and got.p.tt > plain.p.tt

@@ -33,14 +33,19 @@ def compensation_errors(fw, pp, motions: list[tuple[int, int, int]], lat: int, j
     b = fresh(fw)
     m = rl.Motions(1, pp, B)
     motion = fw.ffi.new("pose_t *")
-    for mx, my, mt in motions:
+    enc = fw.k("enc_delta_max")
+    for k, (mx, my, mt) in enumerate(motions):
         motion.x_m, motion.y_m, motion.theta = mx, my, mt
-        fw.lib.lat_push(b, motion)
-        m.push(B.arr([mpmath.mpf(mx) / 2**qp]), B.arr([mpmath.mpf(my) / 2**qp]), B.arr([mpmath.mpf(mt) / 2**qa]))
+        pl, pr = (k * 37) % (enc + 1), (k * 91 + 5) % (enc + 1)  # each wheel's |dn|, 0..enc_delta_max
+        fw.lib.lat_push(b, motion, pl, pr)
+        m.push(B.arr([mpmath.mpf(mx) / 2**qp]), B.arr([mpmath.mpf(my) / 2**qp]), B.arr([mpmath.mpf(mt) / 2**qa]),
+               np.array([pl]), np.array([pr]))
     zc = fw.ffi.new("pose_t *", {"x_m": z[0], "y_m": z[1], "theta": z[2]})
     zn = fw.ffi.new("pose_t *")
     rx = fw.ffi.new("int32_t[3]")
-    fw.lib.lat_compensate(b, lat, jitter, zc, zn, rx)
+    win = fw.ffi.new("uint32_t[2]")
+    fw.lib.lat_compensate(b, lat, jitter, zc, zn, rx, win)
+    wl, wr = m.pulses(lat)
     (ex, ey, et), (wx, wy, wt) = rl.compensate(
         m, lat, jitter, (B.arr([mpmath.mpf(zc.x_m) / 2**qp]), B.arr([mpmath.mpf(zc.y_m) / 2**qp]),
                          B.arr([mpmath.mpf(zc.theta) / 2**qa])), B)
@@ -51,6 +56,7 @@ def compensation_errors(fw, pp, motions: list[tuple[int, int, int]], lat: int, j
     for name, got, want, unit in zip(("R+.x", "R+.y", "R+.theta"), rx, (wx, wy, wt), ("m^2", "m^2", "rad^2")):
         out.append(err(name, got - want[0] * 2**qc, 0.5, qc, unit, "0.5"))
     out.append(exact("x in MEAS_X", fw.lib.MEAS_X_MIN <= zn.x_m <= fw.lib.MEAS_X_MAX))
+    out.append(exact("window pulses", (win[0], win[1]) == (int(wl[0]), int(wr[0]))))
     return out
 
 
@@ -81,7 +87,7 @@ def test_motion_before_startup_is_unknown(fw):
     b = fresh(fw)
     motion = fw.ffi.new("pose_t *", {"x_m": 1000, "y_m": -5, "theta": 3})
     for _ in range(10):
-        fw.lib.lat_push(b, motion)
+        fw.lib.lat_push(b, motion, 0, 0)
     m = fw.ffi.new("pose_t *")
     fw.lib.lat_motion(b, 80, m)
     assert (m.x_m, m.y_m, m.theta) == (10000, -50, 30)
@@ -98,7 +104,7 @@ def test_a_latency_beyond_a_full_buffer_is_clipped_to_its_oldest_entry(fw):
     n = fw.k("lat_buf_len")
     motion = fw.ffi.new("pose_t *", {"x_m": 1000, "y_m": -5, "theta": 3})
     for _ in range(n + 7):
-        fw.lib.lat_push(b, motion)
+        fw.lib.lat_push(b, motion, 0, 0)
     m = fw.ffi.new("pose_t *")
     for ticks in (n - 1, n, n + 1, 2 * n):
         fw.lib.lat_motion(b, ticks, m)

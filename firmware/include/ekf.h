@@ -21,9 +21,17 @@
  *
  * Process noise (10.5): the per-tick terms can be below one LSB of Q_COV, so the distance
  * travelled is accumulated, as encoder pulses (exact), until c_x * Delta s reaches
- * K_NOISE_FLUSH_LSB LSBs (K_NOISE_FLUSH_PULSES), and only then added to P.  Delta s is the
- * distance travelled by both wheels, |d_l| + |d_r|; c_* are per metre of Delta s
- * (docs/decisions.md).
+ * K_NOISE_FLUSH_LSB LSBs (K_NOISE_FLUSH_PULSES), and then added to P; it is also added
+ * before every correction (ekf_flush_noise), so that a fix meets the noise accrued until
+ * now.  Delta s is the distance travelled by both wheels, |d_l| + |d_r|; c_* are per metre
+ * of Delta s (docs/decisions.md).
+ *
+ * Delayed fixes (4.2.2, 10.6): a fix taken L ms ago is moved to now by the odometry of those
+ * L ms (latency.h), but it says nothing about the process noise of that window, which the
+ * truth has and the odometry has not.  Its update therefore uses the covariance of the pose
+ * when the fix was taken, P - Q_L (Q_L = 10.12-10.15 for the window's pulses, at the current
+ * heading), and adds Q_L back afterwards (ekf_correct_pose).  Without this, the filter
+ * treats the window's noise as observed (docs/robustness.md, consistency run).
  *
  * Additions to the thesis, each bounding a hazard that the proofs exposed:
  *  - the pose estimate is clamped into the field plus K_FIELD_MARGIN (POSE_X, POSE_Y);
@@ -124,6 +132,15 @@ void ekf_process_noise(int32_t ds_m, int32_t s, int32_t c, int32_t *qx, int32_t 
     ASSIGNS(*qx, *qy, *qt)
     ENSURES(IN_RANGE(NOISE_Q, *qx) && IN_RANGE(NOISE_Q, *qy) && IN_RANGE(NOISE_Q, *qt));
 
+/* (10.5): add the process noise of the pulses accumulated since the last flush (10.12-10.15
+ * at the current heading) to P, and empty the accumulator.  Called before every correction. */
+void ekf_flush_noise(ekf_t *f)
+    REQUIRES(VALID(f) && EKF_OK(f))
+    ASSIGNS(*f)
+    ENSURES(EKF_OK(f) && f->noise_pulses_l == 0 && f->noise_pulses_r == 0)
+    ENSURES(f->x.x_m == OLD(f->x.x_m) && f->x.y_m == OLD(f->x.y_m) && f->x.theta == OLD(f->x.theta))
+    ENSURES(f->gv_gated_run == OLD(f->gv_gated_run));
+
 /* One prediction step: state, Jacobian, A P Aᵀ, process noise or the collision branch.
  * Writes this step's field-frame motion to *motion (for the latency buffer). */
 void ekf_predict(ekf_t *f, const odo_delta_t *d, int collision, pose_t *motion)
@@ -146,7 +163,8 @@ int ekf_correct_scalar(ekf_t *f, int axis, int32_t z, int32_t r)
     ENSURES(f->gv_gated_run == OLD(f->gv_gated_run))
     ENSURES(RESULT == EKF_ACCEPTED || RESULT == EKF_REJECT_GATE);
 
-/* Table 10.1, compass: z = (theta), H = (0 0 1), R = sigma_compass^2 + r_extra. */
+/* Table 10.1, compass: z = (theta), H = (0 0 1), R = sigma_compass^2 + r_extra; the noise
+ * accrued so far is flushed first (its latency is 0, ranges.toml lat_compass_ms). */
 int ekf_correct_compass(ekf_t *f, angle_t z, int32_t r_extra)
     REQUIRES(VALID(f) && EKF_OK(f) && 0 <= z && z < ANGLE_TURN && IN_RANGE(LAT_R_EXTRA, r_extra))
     ASSIGNS(*f)
@@ -154,10 +172,14 @@ int ekf_correct_compass(ekf_t *f, angle_t z, int32_t r_extra)
     ENSURES(RESULT == EKF_ACCEPTED || RESULT == EKF_REJECT_GATE);
 
 /* Table 10.1, local or global vision: z = (x, y, theta), H = I, R = diag(sigma^2) of the
- * sensor (ch. 9) + r_extra (latency spread).  Returns a bit mask of the gated components
- * (bit 0 x, 1 y, 2 theta). */
-int ekf_correct_pose(ekf_t *f, int sensor, const pose_t *z, const int32_t r_extra[3])
+ * sensor (ch. 9) + r_extra (latency spread).  lat_pulses: the encoder pulses (left, right)
+ * of the latency window, whose process noise the update leaves out of P (see the top of
+ * this file).  Returns a bit mask of the gated components (bit 0 x, 1 y, 2 theta). */
+int ekf_correct_pose(ekf_t *f, int sensor, const pose_t *z, const int32_t r_extra[3],
+                     const uint32_t lat_pulses[2])
     REQUIRES(VALID(f) && EKF_OK(f) && VALID(z) && MEAS_OK(z) && VALID_ARRAY(r_extra, 3))
+    REQUIRES(VALID_ARRAY(lat_pulses, 2) && IN_RANGE(NOISE_PULSES, lat_pulses[0]) &&
+             IN_RANGE(NOISE_PULSES, lat_pulses[1]))
     REQUIRES(sensor == EKF_SENSOR_LOCAL_VISION || sensor == EKF_SENSOR_GLOBAL_VISION)
     REQUIRES(IN_RANGE(LAT_R_EXTRA, r_extra[0]) && IN_RANGE(LAT_R_EXTRA, r_extra[1]) &&
              IN_RANGE(LAT_R_EXTRA, r_extra[2]))

@@ -135,6 +135,7 @@ void fw_correct(fw_t *fw, const fw_inputs_t *in, const fw_gv_fix_t *gv, fw_trace
     angle_t zc;
     pose_t z, zn;
     int32_t rx[3];
+    uint32_t win[2];
     uint32_t reloc = fw->ekf.stats.relocalisations;
     if (fw->use_compass && in->compass_new) {
         if (sensor_compass(in->compass_decideg, &zc) == SENSOR_OK) {
@@ -155,8 +156,8 @@ void fw_correct(fw_t *fw, const fw_inputs_t *in, const fw_gv_fix_t *gv, fw_trace
     if (fw->use_local_vision && in->lv_new) {
         int rc = sensor_pose(in->lv_x_mm, in->lv_y_mm, in->lv_theta_decideg, &z);
         if (rc == SENSOR_OK) {
-            lat_compensate(&fw->lat, K_LAT_LV_MS, K_LAT_LV_JITTER_MS, &z, &zn, rx);
-            int mask = ekf_correct_pose(&fw->ekf, EKF_SENSOR_LOCAL_VISION, &zn, rx);
+            lat_compensate(&fw->lat, K_LAT_LV_MS, K_LAT_LV_JITTER_MS, &z, &zn, rx, win);
+            int mask = ekf_correct_pose(&fw->ekf, EKF_SENSOR_LOCAL_VISION, &zn, rx, win);
             if (tr) {
                 tr->fix_lv = 1;
                 tr->z_lv = zn;
@@ -174,8 +175,8 @@ void fw_correct(fw_t *fw, const fw_inputs_t *in, const fw_gv_fix_t *gv, fw_trace
         tr->p_lv = fw->ekf.p;
     }
     if (gv->have) {
-        lat_compensate(&fw->lat, K_LAT_GV_MS, K_LAT_GV_JITTER_MS, &gv->z, &zn, rx);
-        int mask = ekf_correct_pose(&fw->ekf, EKF_SENSOR_GLOBAL_VISION, &zn, rx);
+        lat_compensate(&fw->lat, K_LAT_GV_MS, K_LAT_GV_JITTER_MS, &gv->z, &zn, rx, win);
+        int mask = ekf_correct_pose(&fw->ekf, EKF_SENSOR_GLOBAL_VISION, &zn, rx, win);
         if (tr) {
             tr->fix_gv = 1;
             tr->z_gv = zn;
@@ -257,8 +258,9 @@ static void tick(fw_t *fw, const fw_inputs_t *in, fw_outputs_t *out, fw_trace_t 
     int collision = fw_sense_motion(fw, in, &d, tr);
     /* world model */
     ekf_predict(&fw->ekf, &d, collision, &motion);
-    lat_push(&fw->lat, &motion);
+    lat_push(&fw->lat, &motion, (uint32_t)fx_abs(d.dn_l), (uint32_t)fx_abs(d.dn_r));
     if (tr) {
+        tr->flushed = fw->ekf.stats.noise_flushes != flushes;
         tr->motion = motion;
         tr->x_pred = fw->ekf.x;
         tr->p_pred = fw->ekf.p;
@@ -284,7 +286,6 @@ static void tick(fw_t *fw, const fw_inputs_t *in, fw_outputs_t *out, fw_trace_t 
     fw->tick++;
     if (tr) {
         tr->odo = d;
-        tr->flushed = fw->ekf.stats.noise_flushes != flushes;
         tr->bhv_mode = fw->bhv.mode;
         tr->tdt_phase = fw->bhv.tdt.phase;
         tr->bhv = bo;

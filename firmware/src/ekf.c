@@ -96,6 +96,27 @@ void ekf_process_noise(int32_t ds_m, int32_t s, int32_t c, int32_t *qx, int32_t 
     OBSERVE("ekf_process_noise", "qt", *qt);
 }
 
+/* (10.5): the noise of the accumulated pulses at heading sin/cos s, c (10.12-10.15); the
+ * accumulator emptied. */
+static void take_accrued_noise(ekf_t *f, int32_t s, int32_t c, int32_t *qx, int32_t *qy, int32_t *qt)
+{
+    ekf_process_noise(ekf_noise_ds(f->noise_pulses_l, f->noise_pulses_r), s, c, qx, qy, qt);
+    f->noise_pulses_l = 0;
+    f->noise_pulses_r = 0;
+    f->stats.noise_flushes++;
+}
+
+void ekf_flush_noise(ekf_t *f)
+{
+    int32_t s, c, qx, qy, qt;
+    if (f->noise_pulses_l + f->noise_pulses_r == 0u) {
+        return; /* nothing accrued (the common case after a flush) */
+    }
+    angle_sincos(f->x.theta, &s, &c);
+    take_accrued_noise(f, s, c, &qx, &qy, &qt);
+    f->stats.clipped_cov += (uint32_t)cov_add_diag(&f->p, qx, qy, qt);
+}
+
 void ekf_predict(ekf_t *f, const odo_delta_t *d, int collision, pose_t *motion)
 {
     int32_t s, c, a13, a23, qx = 0, qy = 0, qt = 0;
@@ -121,10 +142,7 @@ void ekf_predict(ekf_t *f, const odo_delta_t *d, int collision, pose_t *motion)
         f->noise_pulses_l += (uint32_t)fx_abs(d->dn_l);
         f->noise_pulses_r += (uint32_t)fx_abs(d->dn_r);
         if (f->noise_pulses_l + f->noise_pulses_r >= (uint32_t)K_NOISE_FLUSH_PULSES) {
-            ekf_process_noise(ekf_noise_ds(f->noise_pulses_l, f->noise_pulses_r), s, c, &qx, &qy, &qt);
-            f->noise_pulses_l = 0;
-            f->noise_pulses_r = 0;
-            f->stats.noise_flushes++;
+            take_accrued_noise(f, s, c, &qx, &qy, &qt);
         }
     }
     OBSERVE("ekf_predict", "qx", qx);
@@ -208,10 +226,23 @@ int ekf_correct_scalar(ekf_t *f, int axis, int32_t z, int32_t r)
 
 int ekf_correct_compass(ekf_t *f, angle_t z, int32_t r_extra)
 {
+    ekf_flush_noise(f);
     return ekf_correct_scalar(f, 2, z, K_R_COMPASS + r_extra);
 }
 
-int ekf_correct_pose(ekf_t *f, int sensor, const pose_t *z, const int32_t r_extra[3])
+/* P - diag(q), the diagonal kept >= 0 (a window's noise exceeds P only after P was lowered
+ * inside the window, by another fix; the clamp then counts as a saturation). */
+static int cov_sub_diag(cov_t *p, const int32_t q[3])
+{
+    int clipped = (p->xx < q[0]) + (p->yy < q[1]) + (p->tt < q[2]);
+    p->xx = p->xx < q[0] ? 0 : p->xx - q[0];
+    p->yy = p->yy < q[1] ? 0 : p->yy - q[1];
+    p->tt = p->tt < q[2] ? 0 : p->tt - q[2];
+    return clipped;
+}
+
+int ekf_correct_pose(ekf_t *f, int sensor, const pose_t *z, const int32_t r_extra[3],
+                     const uint32_t lat_pulses[2])
 {
     int gv = sensor == EKF_SENSOR_GLOBAL_VISION;
     int32_t rx = gv ? K_R_GV_X : K_R_LV_X;
@@ -221,10 +252,22 @@ int ekf_correct_pose(ekf_t *f, int sensor, const pose_t *z, const int32_t r_extr
     OBSERVE("ekf_correct_pose", "rx", rx);
     OBSERVE("ekf_correct_pose", "ry", ry);
     OBSERVE("ekf_correct_pose", "rt", rt);
+    int32_t s, c, q[3] = {0, 0, 0};
+    ekf_flush_noise(f);
+    /* The covariance when the fix was taken: P less the latency window's noise (ekf.h). */
+    if (lat_pulses[0] + lat_pulses[1] != 0u) {
+        angle_sincos(f->x.theta, &s, &c);
+        ekf_process_noise(ekf_noise_ds(lat_pulses[0], lat_pulses[1]), s, c, &q[0], &q[1], &q[2]);
+        f->stats.clipped_cov += (uint32_t)cov_sub_diag(&f->p, q);
+    }
     /* Table 10.1: H = I with diagonal R, applied as three scalar updates. */
     mask |= ekf_correct_scalar(f, 0, z->x_m, rx + r_extra[0]) == EKF_REJECT_GATE ? 1 : 0;
     mask |= ekf_correct_scalar(f, 1, z->y_m, ry + r_extra[1]) == EKF_REJECT_GATE ? 2 : 0;
     mask |= ekf_correct_scalar(f, 2, z->theta, rt + r_extra[2]) == EKF_REJECT_GATE ? 4 : 0;
+    /* ... and the window's noise back: the pose now is the fix's plus that motion. */
+    if (lat_pulses[0] + lat_pulses[1] != 0u) {
+        f->stats.clipped_cov += (uint32_t)cov_add_diag(&f->p, q[0], q[1], q[2]);
+    }
     if (gv) {
         f->gv_gated_run = mask == 7 ? (uint16_t)(f->gv_gated_run + 1) : 0;
         if (f->gv_gated_run >= K_GATE_RESET_COUNT) {

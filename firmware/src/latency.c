@@ -12,6 +12,8 @@ void lat_init(lat_buf_t *b)
         b->sx[i] = 0;
         b->sy[i] = 0;
         b->st[i] = 0;
+        b->nl[i] = 0;
+        b->nr[i] = 0;
     }
     b->head = 0;
     b->fill = 1; /* the zero sums at start-up are the first entry */
@@ -24,12 +26,14 @@ static uint32_t add_mod(uint32_t sum, int32_t v)
     return v >= 0 ? sum + (uint32_t)v : sum - (uint32_t)(-(int64_t)v);
 }
 
-void lat_push(lat_buf_t *b, const pose_t *motion)
+void lat_push(lat_buf_t *b, const pose_t *motion, uint32_t pulses_l, uint32_t pulses_r)
 {
     uint16_t next = (uint16_t)(b->head + 1u == K_LAT_BUF_LEN ? 0u : b->head + 1u);
     b->sx[next] = add_mod(b->sx[b->head], motion->x_m);
     b->sy[next] = add_mod(b->sy[b->head], motion->y_m);
     b->st[next] = add_mod(b->st[b->head], motion->theta);
+    b->nl[next] = b->nl[b->head] + pulses_l;
+    b->nr[next] = b->nr[b->head] + pulses_r;
     b->head = next;
     if (b->fill < K_LAT_BUF_LEN) {
         b->fill++;
@@ -71,6 +75,18 @@ void lat_motion(const lat_buf_t *b, uint16_t ticks, pose_t *m)
     OBSERVE("lat_motion", "m.theta", m->theta);
 }
 
+/* Each wheel's encoder pulses in the last `ticks` ticks (clipped to what the buffer holds). */
+static void pulses_back(const lat_buf_t *b, uint16_t ticks, uint32_t pulses[2])
+{
+    uint16_t i = back(b, ticks);
+    /* At most `ticks` pushes of K_ENC_DELTA_MAX each; the limit guards against a corrupted
+     * buffer, as in motion_between. */
+    uint32_t lim = (uint32_t)ticks * K_ENC_DELTA_MAX;
+    uint32_t l = b->nl[b->head] - b->nl[i], r = b->nr[b->head] - b->nr[i];
+    pulses[0] = l < lim ? l : lim;
+    pulses[1] = r < lim ? r : lim;
+}
+
 /* ((a / 2)^2) in Q_COV for a displacement a in Q(q), |a| <= LAT_SPREAD_MAX.  Squared as
  * |a| * |a| so that a non-relational analysis (Eva) also sees a result >= 0. */
 static int32_t half_squared(int32_t a, int q)
@@ -80,7 +96,7 @@ static int32_t half_squared(int32_t a, int q)
 }
 
 void lat_compensate(const lat_buf_t *b, uint16_t latency_ms, uint16_t jitter_ms,
-                    const pose_t *z, pose_t *z_now, int32_t r_extra[3])
+                    const pose_t *z, pose_t *z_now, int32_t r_extra[3], uint32_t pulses[2])
 {
     pose_t m, spread;
     /* One tick per millisecond (7.2.1). */
@@ -94,6 +110,7 @@ void lat_compensate(const lat_buf_t *b, uint16_t latency_ms, uint16_t jitter_ms,
     r_extra[0] = half_squared(spread.x_m, Q_POS);
     r_extra[1] = half_squared(spread.y_m, Q_POS);
     r_extra[2] = half_squared(spread.theta, Q_ANGLE);
+    pulses_back(b, latency_ms, pulses);
     OBSERVE("lat_compensate", "z_now.theta", z_now->theta);
     OBSERVE("lat_compensate", "spread.x_m", spread.x_m);
     OBSERVE("lat_compensate", "spread.y_m", spread.y_m);

@@ -23,6 +23,7 @@
 lat_buf_t buf;
 pose_t z, z_now;
 int32_t r_extra[3];
+uint32_t pulses[2];
 uint16_t g_head;
 int g_sensor; /* 0 local vision, 1 global vision: a partition, so each call keeps its own
                   (latency, jitter) pair */
@@ -45,12 +46,14 @@ int main(void)
         latency = K_LAT_GV_MS;
         jitter = K_LAT_GV_JITTER_MS;
     }
-    lat_compensate(&buf, latency, jitter, &z, &z_now, r_extra);
+    lat_compensate(&buf, latency, jitter, &z, &z_now, r_extra, pulses);
     Frama_C_show_each_lat_z_now_x_m(z_now.x_m);
     Frama_C_show_each_lat_z_now_y_m(z_now.y_m);
     Frama_C_show_each_lat_z_now_theta(z_now.theta);
     Frama_C_show_each_lat_r_extra_x(r_extra[0]);
     Frama_C_show_each_lat_r_extra_y(r_extra[1]);
     Frama_C_show_each_lat_r_extra_theta(r_extra[2]);
+    Frama_C_show_each_lat_pulses_l(pulses[0]);
+    Frama_C_show_each_lat_pulses_r(pulses[1]);
     return 0;
 }

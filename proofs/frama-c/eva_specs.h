@@ -13,8 +13,9 @@
 
 #include "latency.h"
 
-/*@ ensures lat_written: \initialized(z_now) && \initialized(r_extra + (0 .. 2)); */
+/*@ ensures lat_written: \initialized(z_now) && \initialized(r_extra + (0 .. 2)) &&
+                         \initialized(pulses + (0 .. 1)); */
 void lat_compensate(const lat_buf_t *b, uint16_t latency_ms, uint16_t jitter_ms,
-                    const pose_t *z, pose_t *z_now, int32_t r_extra[3]);
+                    const pose_t *z, pose_t *z_now, int32_t r_extra[3], uint32_t pulses[2]);
 
 #endif /* IQP_EVA_SPECS_H */

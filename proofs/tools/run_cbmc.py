@@ -230,6 +230,13 @@ def main(argv: list[str]) -> int:
             cover = {"method": "reachability only", "timed_out": True}
             notes.append(f"line coverage exceeded {ns.cover_timeout:.0f} s: vacuity rests on the "
                          "reachability check alone")
+        elif not gls:
+            # no coverage goals at all: the coverage run failed (an error such as too many
+            # addressed objects), which must not pass as a measured coverage of 0 lines
+            errors = [m.get("messageText", "") for m in parse_json(cstdout)
+                      if isinstance(m, dict) and m.get("messageType") == "ERROR"]
+            status = "failed"
+            notes.append("the coverage run reported no goals: " + ("; ".join(errors)[:400] or cstdout[-400:]))
         elif status == "proved":
             if unexplained:
                 status = "vacuous"

@@ -1,4 +1,4 @@
-/* The vision corrections (Table 10.1, H = I): three scalar updates and the relocalisation. */
+/* The vision corrections (Table 10.1, H = I): the noise flush, three scalar updates against P less the latency window's noise, and the relocalisation. */
 #include "ekf.h"
 
 void harness(void);
@@ -9,5 +9,6 @@ void harness(void)
     int sensor;
     const pose_t *z;
     const int32_t *r;
-    ekf_correct_pose(f, sensor, z, r);
+    const uint32_t *lat_pulses;
+    ekf_correct_pose(f, sensor, z, r, lat_pulses);
 }

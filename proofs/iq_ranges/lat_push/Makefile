@@ -1,4 +1,4 @@
-# lat_push: one tick's motion into the ring buffer (10.6).
+# lat_push: one tick's motion and encoder pulses into the ring buffer (10.6).
 FUNCTION = lat_push
 SOURCES = latency.c angle.c iqmath.c
 UNWIND = 10

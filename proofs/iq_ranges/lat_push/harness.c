@@ -1,4 +1,4 @@
-/* lat_push: one tick's motion into the ring buffer (10.6). */
+/* lat_push: one tick's motion and encoder pulses into the ring buffer (10.6). */
 #include "latency.h"
 
 void harness(void);
@@ -7,5 +7,6 @@ void harness(void)
 {
     lat_buf_t *b;
     const pose_t *m;
-    lat_push(b, m);
+    uint32_t pulses_l, pulses_r;
+    lat_push(b, m, pulses_l, pulses_r);
 }
