@@ -166,6 +166,7 @@ OBSERVED = {
     "x_pred.theta": ("theta", "ekf_predict", "ANGLE"),
     "x.x_m": ("pose_x", "fw_tick", "POS"), "x.y_m": ("pose_y", "fw_tick", "POS"), "x.theta": ("theta", "fw_tick", "ANGLE"),
     "noise_pulses_l": ("noise_pulses", "ekf_predict", "int"), "noise_pulses_r": ("noise_pulses", "ekf_predict", "int"),
+    "a13_sum": ("jacobian_sum", "ekf_predict", "TRIG"), "a23_sum": ("jacobian_sum", "ekf_predict", "TRIG"),
     "z_lv.x_m": ("meas_x", "lat_compensate", "POS"), "z_lv.y_m": ("meas_y", "lat_compensate", "POS"),
     "z_gv.x_m": ("meas_x", "lat_compensate", "POS"), "z_gv.y_m": ("meas_y", "lat_compensate", "POS"),
     "r_lv": ("lat_r_extra", "lat_compensate", "COV"), "r_gv": ("lat_r_extra", "lat_compensate", "COV"),

@@ -19,8 +19,14 @@ single-step figures):
 * every heading the firmware reports (each stage): normalised, 0 <= theta < 2 K_ANGLE_HALF, exactly;
 * prediction from the firmware's increments: x, y 0.5 + 2^-14 LSB_p; theta exact, except
   that a heading crossing 0 / 2 pi is normalised with the integer turn 2 K_ANGLE_HALF, which
-  differs from 2 pi by d_turn < 1 LSB_a (every stage); P: 1.003 + 0.5 + 1e-6 + 2 * 0.503 * 2^(c-t) * 4 (1 + |a|) LSB_c;
-  pulse accumulator and flush: exact;
+  differs from 2 pi by d_turn < 1 LSB_a (every stage); the deferred Jacobian sums 0.503 LSB_t;
+  P exact where the prediction does not propagate it, else
+  0.5 + 0.5 (1 + |a|) + 0.5 + 1e-6 + 2 * 0.503 * 2^(c-t) * 4 (1 + |a|) LSB_c (a: the sums);
+  pulse accumulator and flush: exact; whether P is propagated: exact, except within 1 LSB_t
+  of the sum limit, where the reference follows the firmware;
+* the flush before each correction (ekf_flush_cov): 0.5 + 0.5 (1 + |a|) LSB_c for the
+  propagation, 0.5 + 1e-6 on the diagonal for the noise; a delayed fix's window noise, taken
+  off before its updates and added back after, 0.5 + 1e-6 on the diagonal each time;
 * latency compensation from the firmware's motions: x, y exact, theta 1 LSB_a, R 0.5 LSB_c;
 * each correction: a scalar update i adds, to the errors e (state) and E (covariance)
   carried from the earlier updates of the same fix,
@@ -166,7 +172,7 @@ class Checker:
             if isinstance(self.b, F64) else self.b.arr([int(x) for x in np.ravel(v)]).reshape(np.shape(v)) / (2 ** self.q[cls])
 
     def state_from(self, pose: np.ndarray, cov: np.ndarray, pl: np.ndarray, pr: np.ndarray,
-                   run: np.ndarray) -> re.State:
+                   run: np.ndarray, sums: tuple[np.ndarray, np.ndarray]) -> re.State:
         b = self.b
         B = pose.shape[0]
         P = np.zeros((B, 3, 3), dtype=b.dtype)
@@ -176,7 +182,8 @@ class Checker:
             P[:, j, i] = v
         return re.State(self.real(pose["x_m"], "POS"), self.real(pose["y_m"], "POS"),
                         self.real(pose["theta"], "ANGLE"), P, np.asarray(pl, dtype=np.int64),
-                        np.asarray(pr, dtype=np.int64), np.asarray(run, dtype=np.int64))
+                        np.asarray(pr, dtype=np.int64), np.asarray(run, dtype=np.int64),
+                        self.real(sums[0], "TRIG"), self.real(sums[1], "TRIG"))
 
     def cmp_state(self, stage: str, st: re.State, pose: np.ndarray, cov: np.ndarray,
                   e: np.ndarray, E: np.ndarray, tick: int, mask: np.ndarray,
@@ -255,15 +262,25 @@ class Checker:
         return st, e, E
 
 
-def predict_budget(fw: Any, lsb: dict[str, float], a13: np.ndarray, a23: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+def propagate_budget(a13: np.ndarray, a23: np.ndarray) -> np.ndarray:
+    """LSB_c of A P Aᵀ computed from exact entries (cov_propagate: two roundings, the first
+    scaled by A): 0.5 + 0.5 (1 + |a|), tests/test_ekf.py."""
+    return 0.5 + 0.5 * (1 + np.maximum(np.abs(a13), np.abs(a23)))
+
+
+def predict_budget(fw: Any, lsb: dict[str, float], a13: np.ndarray, a23: np.ndarray,
+                   propagated: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+    """a13, a23: the summed Jacobian entries the prediction applied where `propagated`
+    (elsewhere P is left exactly as it was)."""
     B = len(a13)
     e = np.zeros((B, 3))
     e[:, 0] = e[:, 1] = 0.5 + 2.0 ** -14
     e[:, 2] = 0.0  # exact integer addition; a crossing of 0 / 2 pi adds d_turn (cmp_state)
     amax = np.maximum(np.abs(a13), np.abs(a23))
+    # this tick's entry is rounded (0.503 LSB_t) into the firmware's sum; the sum before is exact
     jac = 2 * 0.503 * 2.0 ** (fw.bits("COV") - fw.bits("TRIG")) * 4 * (1 + amax)
     E = np.zeros((B, 3, 3))
-    E[:, :, :] = (1.003 + 0.5 + 1e-6 + jac)[:, None, None]
+    E[:, :, :] = np.where(propagated, propagate_budget(a13, a23) + NOISE_LSB + jac, 0.0)[:, None, None]
     return e, E
 
 
@@ -466,7 +483,7 @@ def prepare(C: Checker, rec: Any, fw: Any, p: Params, radio_sample: int = 1) -> 
                     prep["obstacles"])
 
 
-def _prev(rec: Any) -> tuple[np.ndarray, np.ndarray, np.ndarray, np.ndarray, np.ndarray, np.ndarray]:
+def _prev(rec: Any) -> tuple[np.ndarray, ...]:
     """The firmware's state before each tick: the start, then the trace of the tick before."""
     tr = rec.traces
     T, B = tr.shape
@@ -477,16 +494,19 @@ def _prev(rec: Any) -> tuple[np.ndarray, np.ndarray, np.ndarray, np.ndarray, np.
     for k in COV:
         cov[0][k] = rec.start[k]
     # the accumulator after the tick: the trace has it after the prediction; every correction
-    # flushes it (ekf_flush_noise), and a correction runs exactly when a fix is used
+    # flushes it (ekf_flush_cov), and a correction runs exactly when a fix is used
     fixed = (tr["fix_compass"] | tr["fix_lv"] | tr["fix_gv"]).astype(bool)
     end_l = np.where(fixed, 0, tr["noise_pulses_l"])
     end_r = np.where(fixed, 0, tr["noise_pulses_r"])
     pl = np.concatenate([rec.start["noise_pulses_l"][None], end_l[:-1]]).astype(np.int64)
     pr = np.concatenate([rec.start["noise_pulses_r"][None], end_r[:-1]]).astype(np.int64)
+    # the deferred Jacobian likewise: emptied by every correction's flush
+    s13 = np.concatenate([rec.start["a13_sum"][None], np.where(fixed, 0, tr["a13_sum"])[:-1]]).astype(np.int64)
+    s23 = np.concatenate([rec.start["a23_sum"][None], np.where(fixed, 0, tr["a23_sum"])[:-1]]).astype(np.int64)
     run = np.concatenate([rec.start["gv_gated_run"][None], tr["gv_gated_run"][:-1]]).astype(np.int64)
     out = np.zeros((T, B, 2), dtype=np.int64)
     out[1:, :, 0], out[1:, :, 1] = tr["out"]["vl_mps"][:-1], tr["out"]["vr_mps"][:-1]
-    return pose, cov, pl, pr, run, out
+    return pose, cov, pl, pr, run, out, s13, s23
 
 
 def _prev_phase(rec: Any) -> tuple[np.ndarray, np.ndarray]:
@@ -515,7 +535,7 @@ def stages(C: Checker, rec: Any, prep: Prepared, idx: Any, fw: Any, p: Params) -
     row, x = f(rec.traces), f(rec.inputs)
     if prep.prev is None:
         prep.prev = _prev(rec) + _prev_phase(rec)
-    ppose, pcov, ppl, ppr, prun, pout, prev_mode, prev_phase = (f(a) for a in prep.prev)
+    ppose, pcov, ppl, ppr, prun, pout, ps13, ps23, prev_mode, prev_phase = (f(a) for a in prep.prev)
     n = len(flat)
     # --- odometry ---------------------------------------------------------------------------
     dn = f(prep.dn)
@@ -527,16 +547,26 @@ def stages(C: Checker, rec: Any, prep: Prepared, idx: Any, fw: Any, p: Params) -
     C._cmp("odo.dx", o["dx_m"], inc.dx, 0.57, "POS", 0)
     C._cmp("odo.dy", o["dy_m"], inc.dy, 1 + 2 ** -9, "POS", 0)
     # --- prediction, from the firmware's previous state and increments ----------------------
-    st = C.state_from(ppose, pcov, ppl, ppr, prun)
+    st = C.state_from(ppose, pcov, ppl, ppr, prun, (ps13, ps23))
     fw_inc = ro.Increment(C.real(o["dl_m"], "POS"), C.real(o["dr_m"], "POS"), C.real(o["dx_m"], "POS"),
                           C.real(o["dy_m"], "POS"), C.real(o["dtheta"], "ANGLE"), C.real(o["ds_m"], "POS"))
     collision = row["collision"].astype(bool)
+    # the sum limit is a decision on the firmware's rounded sum: within one LSB_t of it the
+    # reference takes the firmware's (its sum differs by this tick's rounding, 0.503 LSB_t)
     st_pred, info = re.predict(st, fw_inc, o["dn_l"].astype(np.int64), o["dn_r"].astype(np.int64),
                                collision, p, bk)
+    near = np.abs(bk.to_float(info.sum_margin)) <= C.lsb["TRIG"]
+    if near.any():
+        C.near["predict.sum_limit"] = C.near.get("predict.sum_limit", 0) + int(np.sum(near))
+        st_pred, info = re.predict(st, fw_inc, o["dn_l"].astype(np.int64), o["dn_r"].astype(np.int64),
+                                   collision, p, bk, follow_near=near, follow_over=row["propagated"].astype(bool))
+    C._exact("predict.propagated", row["propagated"].astype(bool) & ~near, info.settled & ~near, 0)
     C._exact("predict.flush", row["flushed"].astype(bool), info.flushed, 0)
     C._exact("predict.pulses", np.stack([row["noise_pulses_l"], row["noise_pulses_r"]], 1),
              np.stack([st_pred.pulses_l, st_pred.pulses_r], 1), 0)
-    e, E = predict_budget(fw, C.lsb, bk.to_float(info.a13), bk.to_float(info.a23))
+    C._cmp("predict.a13_sum", row["a13_sum"], bk.where(info.settled, bk.const(0), info.a13_sum), 0.503, "TRIG", 0)
+    C._cmp("predict.a23_sum", row["a23_sum"], bk.where(info.settled, bk.const(0), info.a23_sum), 0.503, "TRIG", 0)
+    e, E = predict_budget(fw, C.lsb, bk.to_float(info.a13_sum), bk.to_float(info.a23_sum), info.settled)
     C.observe("jacobian.a13", info.a13)
     C.observe("jacobian.a23", info.a23)
     C.cmp_state("predict", st_pred, row["x_pred"], row["p_pred"], e, E, 0, np.ones(n, dtype=bool), st.th)
@@ -582,8 +612,9 @@ def _corrections(C: Checker, rec: Any, prep: Prepared, idx: np.ndarray, fw: Any,
     n = len(flat)
     zero3 = np.zeros((n, 3)), np.zeros((n, 3, 3))
     have_c = f(prep.use["compass"]) & (x["compass_new"] != 0) & rs.compass_ok(x["compass_decideg"], p)
-    pl, pr = row["noise_pulses_l"].astype(np.int64), row["noise_pulses_r"].astype(np.int64)
-    st_c = C.state_from(row["x_pred"], row["p_pred"], pl, pr, prun)
+    # what the prediction left deferred: the pulse accumulator and the Jacobian sums
+    pending = tuple(row[k].astype(np.int64) for k in ("noise_pulses_l", "noise_pulses_r", "a13_sum", "a23_sum"))
+    st_c = C.state_from(row["x_pred"], row["p_pred"], pending[0], pending[1], prun, pending[2:])
     zc = bk.arr(x["compass_decideg"].astype(np.int64)) * bk.pi / 1800
     C._cmp("fix.compass.z", row["z_compass"], zc, 0.5 + 1e-6, "ANGLE", 0, have_c)
     zc_fw = C.real(row["z_compass"], "ANGLE")
@@ -595,8 +626,8 @@ def _corrections(C: Checker, rec: Any, prep: Prepared, idx: np.ndarray, fw: Any,
                       for k, v in prep.windows.items()})
     have_l = f(prep.use["lv"]) & (x["lv_new"] != 0) & rs.pose_ok(
         x["lv_x_mm"].astype(np.int64), x["lv_y_mm"].astype(np.int64), x["lv_theta_decideg"].astype(np.int64), p)
-    # the accumulator each fix meets: emptied by the fix before it in this tick
-    after_c = np.where(have_c, 0, pl), np.where(have_c, 0, pr)
+    # what each fix meets: emptied by the fix before it in this tick
+    after_c = tuple(np.where(have_c, 0, a) for a in pending)
     win_l = tuple(f(a) for a in prep.lat_pulses[p.i("lat_lv_ms")])
     _pose_stage(C, "lv", row, x["lv_x_mm"], x["lv_y_mm"], x["lv_theta_decideg"], have_l, win,
                 p.i("lat_lv_ms"), p.i("lat_lv_jitter_ms"), row["x_compass"], row["p_compass"],
@@ -716,19 +747,23 @@ NOISE_LSB = 0.5 + 1e-6
 
 
 def _flush(C: Checker, st: re.State, active: np.ndarray) -> tuple[re.State, np.ndarray]:
-    """The flush before a correction (ekf_flush_noise) on the active lanes, and the
-    covariance budget it starts the correction with: NOISE_LSB on the diagonal where the
+    """The flush before a correction (ekf_flush_cov) on the active lanes, and the
+    covariance budget it starts the correction with: the propagation's where Jacobian sums
+    were deferred (from the firmware's own, exact, sums), NOISE_LSB on the diagonal where the
     accumulator held pulses."""
+    s13, s23 = C.b.to_float(st.a13_sum), C.b.to_float(st.a23_sum)
+    deferred = active & ((s13 != 0) | (s23 != 0))
     held = active & ((st.pulses_l + st.pulses_r) > 0)
     E = np.zeros((len(active), 3, 3))
-    E[:, [0, 1, 2], [0, 1, 2]] = np.where(held, NOISE_LSB, 0.0)[:, None]
-    return re.flush_noise(st, active, C.p, C.b), E
+    E[:, :, :] = np.where(deferred, propagate_budget(s13, s23), 0.0)[:, None, None]
+    E[:, [0, 1, 2], [0, 1, 2]] += np.where(held, NOISE_LSB, 0.0)[:, None]
+    return re.flush_cov(st, active, C.p, C.b), E
 
 
 def _pose_stage(C: Checker, name: str, row: Any, xmm: Any, ymm: Any, th: Any, have: np.ndarray,
                 motions: Any, lat: int, jit: int, pose_in: Any, cov_in: Any, pose_out: Any,
                 cov_out: Any, z_fw: Any, r_fw: Any, gated: Any, run: Any, t: int,
-                pulses_in: tuple[np.ndarray, np.ndarray], lat_pulses: tuple[np.ndarray, np.ndarray]) -> None:
+                pending: tuple[np.ndarray, ...], lat_pulses: tuple[np.ndarray, np.ndarray]) -> None:
     from reference import latency as rl
 
     b, p = C.b, C.p
@@ -747,7 +782,7 @@ def _pose_stage(C: Checker, name: str, row: Any, xmm: Any, ymm: Any, th: Any, ha
     C._cmp(f"fix.{name}.theta", np.zeros(len(dz)), dz, 1.5, "ANGLE", t, have)
     for i in range(3):
         C._cmp(f"fix.{name}.r_extra", r_fw[:, i], r_extra[i], 0.5, "COV", t, have)
-    st = C.state_from(pose_in, cov_in, pulses_in[0], pulses_in[1], run)
+    st = C.state_from(pose_in, cov_in, pending[0], pending[1], run, pending[2:])
     st, E0 = _flush(C, st, have)
     # the update against P - Q_L, Q_L the window's noise, added back after (ekf_correct_pose):
     # each of the two roundings of Q_L adds NOISE_LSB to the diagonal

@@ -72,7 +72,7 @@ def reference_run(rec: Record, fw: Firmware, p: Params) -> np.ndarray:
         P0[:, i, j] = P0[:, j, i] = C.real(s0[k], "COV")
     st = re.State(C.real(s0["x_m"], "POS"), C.real(s0["y_m"], "POS"), C.real(s0["theta"], "ANGLE"), P0,
                   s0["noise_pulses_l"].astype(np.int64), s0["noise_pulses_r"].astype(np.int64),
-                  s0["gv_gated_run"].astype(np.int64))
+                  s0["gv_gated_run"].astype(np.int64), C.real(s0["a13_sum"], "TRIG"), C.real(s0["a23_sum"], "TRIG"))
     mot = rl.Motions(B, p, b)
     step = ro.step_arc if p.cfg.odo_arc else ro.step_segment
     out = np.zeros((T, B, 3))

@@ -215,7 +215,7 @@ class Replay:
 
     def predict(self) -> None:
         """ekf_predict: (10.8, 10.11, 4.8, 10.12-10.19) from a random state, covariance,
-        odometry increment, pulse accumulator and collision flag."""
+        odometry increment, pulse accumulator, deferred Jacobian sums and collision flag."""
         f = self.ffi.new("ekf_t *")
         x = self.pose()
         f.x = x[0]
@@ -227,6 +227,13 @@ class Replay:
         total = self.rint(max(0, flush - 400), flush - 1) if self.rng.random() < 0.5 else self.rint(0, flush - 1)
         f.noise_pulses_l = self.rint(0, total)
         f.noise_pulses_r = total - int(f.noise_pulses_l)
+        # the deferred Jacobian within its limit (the invariant), near it a quarter of the
+        # time, so that this tick's entries exceed it now and then
+        lim = self.fw.k("jacobian_sum_limit")
+        near = self.rng.random() < 0.25
+        for name in ("a13_sum", "a23_sum"):
+            setattr(f, name, self.rint(lim - 2000, lim) * int(self.rng.choice((-1, 1))) if near else self.rint(-lim, lim))
+        s13, s23 = int(f.a13_sum), int(f.a23_sum)
         d = self.odo_delta()
         collision = int(self.rng.random() < 0.1)
         pl, pr = int(f.noise_pulses_l), int(f.noise_pulses_r)
@@ -237,7 +244,11 @@ class Replay:
         inc = Increment(*(np.array([self.real(v, "POS")]) for v in (d.dl_m, d.dr_m, d.dx_m, d.dy_m)),
                         np.array([self.real(d.dtheta, "ANGLE")]), np.array([self.real(d.ds_m, "POS")]))
         a13, a23 = (self.one(v) for v in re.jacobian(np.array([th]), inc, b))
-        T, N = cov_products(P, a13, a23)
+        t = self.qb["TRIG"]
+        # (4.8) deferred: the firmware's sums before (exact) plus this tick's entries; whether
+        # they exceed the limit is the firmware's decision on its rounded sums (log below)
+        a13s, a23s = self.real(s13, "TRIG") + a13, self.real(s23, "TRIG") + a23
+        T, N = cov_products(P, a13s, a23s)
         # (10.19) / (10.5): the firmware's own decisions (collision given, flush by integers)
         pl, pr = pl + abs(d.dn_l), pr + abs(d.dn_r)
         flushed = not collision and pl + pr >= flush
@@ -252,14 +263,21 @@ class Replay:
         t, cq, pq, a = self.qb["TRIG"], self.qb["COV"], self.qb["POS"], self.qb["ANGLE"]
         want = {"ekf_predict.s": [(mpmath.sin(th), t)], "ekf_predict.c": [(mpmath.cos(th), t)],
                 "ekf_predict.a13": [(a13, t)], "ekf_predict.a23": [(a23, t)],
-                "ekf_predict.motion.theta": [(inc.dtheta[0], a)],
-                "ekf_predict.qx": [(qx, cq)], "ekf_predict.qt": [(qt, cq)],
-                "cov_add_diag.x": [(N[0][0] + qx, cq)], "cov_add_diag.y": [(N[1][1] + qy, cq)],
-                "cov_add_diag.t": [(N[2][2] + qt, cq)]}
-        for k, (i, j) in (("t00", (0, 0)), ("t01", (0, 1)), ("t02", (0, 2)), ("t11", (1, 1)), ("t12", (1, 2))):
-            want[f"cov_propagate.{k}"] = [(T[i][j], cq)]
-        for k, (i, j) in (("n0", (0, 0)), ("n1", (0, 1)), ("n2", (0, 2)), ("n3", (1, 1)), ("n4", (1, 2))):
-            want[f"cov_propagate.{k}"] = [(N[i][j], cq)]
+                "ekf_predict.motion.theta": [(inc.dtheta[0], a)]}
+        # P is propagated on a collision, a flush, or a sum beyond the limit: the last is the
+        # firmware's decision on its own sums, the ones before plus its logged entries
+        fa13, fa23 = (log.get(f"ekf_predict.{k}", [0])[0] for k in ("a13", "a23"))
+        over = abs(s13 + fa13) > lim or abs(s23 + fa23) > lim
+        propagated = bool(collision or flushed or over)
+        if propagated:
+            want.update({"ekf_predict.a13_sum": [(a13s, t)], "ekf_predict.a23_sum": [(a23s, t)],
+                         "ekf_predict.qx": [(qx, cq)], "ekf_predict.qt": [(qt, cq)],
+                         "cov_add_diag.x": [(N[0][0] + qx, cq)], "cov_add_diag.y": [(N[1][1] + qy, cq)],
+                         "cov_add_diag.t": [(N[2][2] + qt, cq)]})
+            for k, (i, j) in (("t00", (0, 0)), ("t01", (0, 1)), ("t02", (0, 2)), ("t11", (1, 1)), ("t12", (1, 2))):
+                want[f"cov_propagate.{k}"] = [(T[i][j], cq)]
+            for k, (i, j) in (("n0", (0, 0)), ("n1", (0, 1)), ("n2", (0, 2)), ("n3", (1, 1)), ("n4", (1, 2))):
+                want[f"cov_propagate.{k}"] = [(N[i][j], cq)]
         if flushed:
             want.update({"ekf_process_noise.ds_m": [(ds, pq)],
                          "ekf_process_noise.vx": [(p.v("c_x") * ds, cq + 20)],
@@ -267,7 +285,7 @@ class Replay:
                          "ekf_process_noise.qx": [(fx, cq)], "ekf_process_noise.qy": [(fy, cq)],
                          "ekf_process_noise.qt": [(ft, cq)]})
         self.sites(log, want, {"theta": int(x.theta), "dn_l": int(d.dn_l), "dn_r": int(d.dn_r),
-                               "collision": collision, "flushed": flushed})
+                               "collision": collision, "flushed": flushed, "propagated": propagated})
 
     def correct(self) -> None:
         """ekf_correct_pose (global or local vision) or ekf_correct_compass: the sequential

@@ -447,12 +447,13 @@ class Sim:
         return self.fw_state[k]
 
     EKF_FIELDS = ("x_m", "y_m", "theta", "xx", "xy", "xt", "yy", "yt", "tt",
-                  "noise_pulses_l", "noise_pulses_r", "gv_gated_run")
+                  "noise_pulses_l", "noise_pulses_r", "gv_gated_run", "a13_sum", "a23_sum")
 
     def ekf_state(self) -> dict[str, np.ndarray]:
         """The firmware's EKF state now, per world (integers)."""
         e = self.fw_view["ekf"]
         out = {k: e["x"][k].astype(np.int64) for k in ("x_m", "y_m", "theta")}
         out.update({k: e["p"][k].astype(np.int64) for k in ("xx", "xy", "xt", "yy", "yt", "tt")})
-        out.update({k: e[k].astype(np.int64) for k in ("noise_pulses_l", "noise_pulses_r", "gv_gated_run")})
+        out.update({k: e[k].astype(np.int64) for k in ("noise_pulses_l", "noise_pulses_r", "gv_gated_run",
+                                                       "a13_sum", "a23_sum")})
         return out

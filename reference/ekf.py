@@ -93,6 +93,8 @@ class PredictInfo:
     a23: Array
     settled: np.ndarray     # bool (B,): P was brought up to date (4.8 with the summed Jacobian)
     sum_margin: Array       # max |Jacobian sum| - jacobian_sum_limit: > 0 settles (m/rad)
+    a13_sum: Array          # the sums with this tick's entries (applied where settled)
+    a23_sum: Array
 
 
 def jacobian(th: Array, inc: Increment, b: Backend) -> tuple[Array, Array]:
@@ -151,7 +153,7 @@ def predict(st: State, inc: Increment, dn_l: np.ndarray, dn_r: np.ndarray, colli
     pr = np.where(flush, 0, pr)
     new = State(x, y, th_new, P, pl, pr, st.gv_gated_run.copy(),
                 b.where(settle, zero, s13), b.where(settle, zero, s23))
-    return new, PredictInfo(mx, my, flush, a13, a23, settle, big - lim)
+    return new, PredictInfo(mx, my, flush, a13, a23, settle, big - lim, s13, s23)
 
 
 def propagated(P: Array, a13: Array, a23: Array, b: Backend) -> Array:

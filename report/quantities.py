@@ -37,6 +37,7 @@ PROOFS_OF: dict[str, list[str]] = {
     "cov_off": ["iq_ranges/cov_add_diag", "iq_ranges/cov_update_x", "iq_ranges/cov_update_y",
                 "iq_ranges/cov_update_theta", "iq_ranges/cov_sat_off", "iq_ranges/ekf_predict"],
     "jacobian": ["iq_ranges/ekf_jacobian"], "cov_pred": ["iq_ranges/cov_propagate"],
+    "jacobian_sum": ["iq_ranges/ekf_predict", "iq_ranges/cov_propagate"],
     "trig": ["angle_wrap/angle_sincos", "iq_ranges/iq_sincos_q_angle"],
     "noise_pulses": ["iq_ranges/ekf_predict"], "noise_ds": ["iq_ranges/ekf_noise_ds"],
     "noise_q": ["iq_ranges/ekf_process_noise"],
@@ -90,6 +91,8 @@ EVA_OF: dict[tuple[str, str], E] = {
     # prediction
     ("ekf_predict", "a13"): ("jacobian", "TRIG", "m/rad", 31, None),
     ("ekf_predict", "a23"): ("jacobian", "TRIG", "m/rad", 31, None),
+    ("ekf_predict", "a13_sum"): ("jacobian_sum", "TRIG", "m/rad", 31, None),
+    ("ekf_predict", "a23_sum"): ("jacobian_sum", "TRIG", "m/rad", 31, None),
     ("ekf_predict", "s"): ("trig", "TRIG", "1", 31, None),
     ("ekf_predict", "c"): ("trig", "TRIG", "1", 31, None),
     ("ekf_predict", "qx"): ("cov_diag", "COV", "m^2", 31, None),

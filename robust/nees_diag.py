@@ -134,7 +134,7 @@ class Twin:
     def nees(self, truth: np.ndarray) -> np.ndarray:
         from reference import ekf as re
 
-        st = re.flush_noise(self.st, np.ones(self.st.batch, dtype=bool), self.p, self.b)  # a copy
+        st = re.flush_cov(self.st, np.ones(self.st.batch, dtype=bool), self.p, self.b)  # a copy
         err = np.stack([st.x - truth[:, 0], st.y - truth[:, 1],
                         (st.th - truth[:, 2] + math.pi) % (2 * math.pi) - math.pi], axis=1)
         return np.einsum("bi,bi->b", err, np.linalg.solve(st.P, err[:, :, None])[:, :, 0])

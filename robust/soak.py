@@ -105,6 +105,7 @@ class Worlds:
         self.B = sim.B
         self.state = sim.fw_view
         self.qp, self.qa, self.qc = fw.bits("POS"), fw.bits("ANGLE"), fw.bits("COV")
+        self.jac_sum_limit = fw.k("jacobian_sum_limit")
         self.turn = 2 * fw.k("angle_half")
         self.pmax = fw.k("p_max")
         self.pose_x, self.pose_y = fw.range("POSE_X"), fw.range("POSE_Y")
@@ -133,7 +134,8 @@ class Worlds:
             self.listed.append(f"tick {t} world {k}: {what} {detail}")
 
     def check_state(self, t: int) -> None:
-        """The invariants of the EKF state: P's entries in range, heading and position."""
+        """The invariants of the EKF state: P's entries in range, heading and position, the
+        deferred Jacobian sums within their limit."""
         e = self.state["ekf"]
         p = e["p"]
         diag = np.stack([p["xx"], p["yy"], p["tt"]], axis=1)
@@ -145,6 +147,8 @@ class Worlds:
             "heading outside [0, 2 pi)": (x["theta"] < 0) | (x["theta"] >= self.turn),
             "position outside POSE_X/POSE_Y": ((x["x_m"] < self.pose_x[0]) | (x["x_m"] > self.pose_x[1]) |
                                                (x["y_m"] < self.pose_y[0]) | (x["y_m"] > self.pose_y[1])),
+            "deferred Jacobian sum beyond its limit": ((np.abs(e["a13_sum"]) > self.jac_sum_limit) |
+                                                       (np.abs(e["a23_sum"]) > self.jac_sum_limit)),
         }
         for what, m in bad.items():
             for k in np.flatnonzero(m):
@@ -152,12 +156,13 @@ class Worlds:
 
     def nees(self) -> dict[str, np.ndarray]:
         """Per world, now: the NEES e' P^-1 e (e = estimate - true pose, heading wrapped to
-        [-pi, pi)) against the filter's covariance now, P plus the process noise accrued
-        since the last flush (which the next correction flushes first, ekf_flush_noise); the
-        same against P as stored (a diagnosis of the lumped flush of 10.5); each component's
-        e_i^2 / P_ii of the covariance now; P's smallest eigenvalue in LSB of Q_COV (float64)."""
+        [-pi, pi)) against the filter's covariance now, the one the next correction brings P
+        to first (ekf_flush_cov): P propagated with the deferred Jacobian sums (4.8) plus the
+        process noise accrued since the last flush; the same against P as stored (a diagnosis
+        of the deferral and the lumped flush of 10.5); each component's e_i^2 / P_ii of the
+        covariance now; P's smallest eigenvalue in LSB of Q_COV (float64)."""
         from reference.backend import F64
-        from reference.ekf import process_noise
+        from reference.ekf import process_noise, propagated
 
         e = self.state["ekf"]
         x, p = e["x"], e["p"]
@@ -174,7 +179,8 @@ class Worlds:
         P[:, 0, 2] = P[:, 2, 0] = p["xt"] / c
         P[:, 1, 2] = P[:, 2, 1] = p["yt"] / c
         ds = e["noise_pulses_l"] * self.m_per_pulse[0] + e["noise_pulses_r"] * self.m_per_pulse[1]
-        Pf = P.copy()
+        t = 2.0 ** self.fw.bits("TRIG")
+        Pf = propagated(P, e["a13_sum"] / t, e["a23_sum"] / t, F64())
         for i, q in enumerate(process_noise(ds, th, self.p, F64())):
             Pf[:, i, i] += q
 
@@ -775,6 +781,7 @@ def write_report(r: dict[str, Any], c: dict[str, Any] | None, out: Path, img: Pa
                    "component_means": ca["component_means"], "window_test": ca["window_test"]})
         summary["consistency"] = cs
         summary["clean"] = summary["clean"] and cs["clean"]
+        summary["consistent"] = bool(ca["window_test"]["passed"])
     out.mkdir(parents=True, exist_ok=True)
     (out / "soak.json").write_text(json.dumps(summary, indent=1, default=float) + "\n")
     (out / "soak.md").write_text(markdown(summary))
@@ -916,7 +923,10 @@ def main(argv: list[str]) -> int:
     c = _load_raw(craw, ARRAYS) if cticks > 0 else None
     s = write_report(r, c, ns.out, ns.img)
     print((ns.out / "soak.md").read_text())
-    return 0 if s["clean"] else 1
+    if not s.get("consistent", True):
+        print("soak: the consistency run failed its window test (the filter's NEES is outside its "
+              "chi-square bounds in too many windows)")
+    return 0 if s["clean"] and s.get("consistent", True) else 1
 
 
 if __name__ == "__main__":

@@ -10,7 +10,9 @@ prediction (10.8):   x, y: one rounding of -dx s + dy c (0.5 LSB_p) plus the err
                      2 K_ANGLE_HALF differs from 2 pi by at most 1 LSB_a.
 Jacobian (10.11):    0.5 LSB_t + (|dx| + |dy|) (0.5 + 2^-20) LSB_t / 1 m < 0.503 LSB_t.
 A P Aᵀ (4.8):        xx, xy, yy: two roundings (T = A P, then T Aᵀ) and the first one scaled by
-                     |a| <= 0.0045: 0.5 + 0.5 (1 + |a|) <= 1.003 LSB_c; xt, yt: 0.5; tt: exact.
+                     |a|: 0.5 + 0.5 (1 + |a|) LSB_c; xt, yt: 0.5; tt: exact.  a is the deferred
+                     sum of the Jacobian entries (ekf.h), |a| <= K_JACOBIAN_SUM_LIMIT + 0.0045.
+                     A prediction that does not propagate P leaves it exactly as it was.
 noise (10.12-10.15): 0.5 LSB_c (final rounding) + c_* Delta s-error (0.5 LSB_p * 2e-5 m) +
                      trig error * v (< 1e-6 LSB_c).
 correction (4.9-4.11): K: 0.5 LSB_g; step_j = K_j nu: 0.5 LSB_j + |nu| 0.5 LSB_g in j's unit;
@@ -48,12 +50,13 @@ class Fmt:
         return mpmath.mpf(v) / mpmath.mpf(2) ** bits
 
 
-def c_state(fw, x, y, th, cov: dict[str, int], pl=0, pr=0):
+def c_state(fw, x, y, th, cov: dict[str, int], pl=0, pr=0, sums=(0, 0)):
     f = fw.ffi.new("ekf_t *")
     f.x.x_m, f.x.y_m, f.x.theta = x, y, th
     for k, v in cov.items():
         setattr(f.p, k, v)
     f.noise_pulses_l, f.noise_pulses_r = pl, pr
+    f.a13_sum, f.a23_sum = sums
     return f
 
 
@@ -65,10 +68,17 @@ def ref_state(fw, f) -> re.State:
     return re.State(B.arr([F.real(f.x.x_m, F.p)]), B.arr([F.real(f.x.y_m, F.p)]),
                     B.arr([F.real(f.x.theta, F.a)]), P,
                     np.array([f.noise_pulses_l]), np.array([f.noise_pulses_r]),
-                    np.array([f.gv_gated_run]))
+                    np.array([f.gv_gated_run]), B.arr([F.real(f.a13_sum, F.t)]), B.arr([F.real(f.a23_sum, F.t)]))
 
 
 # --- strategies -----------------------------------------------------------------------------
+
+def jacobian_sum_st(fw):
+    """A deferred Jacobian sum within its limit (the invariant EKF_OK), often near the limit,
+    where this tick's entry makes the prediction propagate P."""
+    lim = fw.k("jacobian_sum_limit")
+    return st.one_of(st.integers(-lim, lim), st.integers(lim - 3000, lim), st.integers(-lim, -lim + 3000))
+
 
 def pose_st(fw):
     (xl, xh), (yl, yh) = fw.range("pose_x"), fw.range("pose_y")
@@ -186,7 +196,7 @@ def cov_propagate_errors(fw, cov: dict[str, int], a13: int, a23: int) -> list[Er
 @given(data=st.data(), psd=st.booleans())
 def test_cov_propagate(fw, pq, data, psd):
     cov = data.draw(cov_st(fw, psd))
-    jl, jh = fw.range("jacobian")
+    jl, jh = fw.range("jacobian_sum")  # the deferred sums cov_propagate is called with (ekf.h)
     a13, a23 = data.draw(st.integers(jl, jh)), data.draw(st.integers(jl, jh))
     bad = over(cov_propagate_errors(fw, cov, a13, a23))
     assert not bad, bad
@@ -216,11 +226,12 @@ def test_process_noise(fw, pq, data):
 
 
 def predict_full_errors(fw, pq, x: int, y: int, th: int, cov: dict[str, int], pl: int, pr: int,
-                        dn: tuple[int, int], coll: bool) -> list[Err]:
-    """ekf_predict: state, A P Aᵀ, the pulse accumulator and the flush of 10.5, the collision
-    branch of 10.19, and the saturation into COV_OK, against the reference."""
+                        dn: tuple[int, int], coll: bool, sums: tuple[int, int] = (0, 0)) -> list[Err]:
+    """ekf_predict: state, the deferred Jacobian and A P Aᵀ, the pulse accumulator and the
+    flush of 10.5, the collision branch of 10.19, and the saturation into COV_OK, against the
+    reference."""
     F = Fmt(fw)
-    f = c_state(fw, x, y, th, cov, pl, pr)
+    f = c_state(fw, x, y, th, cov, pl, pr, sums)
     st0 = ref_state(fw, f)
     d = fw.ffi.new("odo_delta_t *")
     fw.lib.odo_step(dn[0], dn[1], d)
@@ -229,13 +240,25 @@ def predict_full_errors(fw, pq, x: int, y: int, th: int, cov: dict[str, int], pl
     ref, info = re.predict(st0, increment_of(fw, d), np.array([dn[0]]), np.array([dn[1]]),
                            np.array([coll]), pq, B)
     out = [exact("pulses", (f.noise_pulses_l, f.noise_pulses_r) == (int(ref.pulses_l[0]), int(ref.pulses_r[0])))]
-    a = max(abs(info.a13[0]), abs(info.a23[0]))
+    # whether P is propagated: the firmware decides on its rounded sums, within 0.503 LSB_t of
+    # the reference's; not compared within 1 LSB_t of the limit
+    lim = pq.v("jacobian_sum_limit")
+    if abs(info.sum_margin[0]) > mpmath.mpf(2) ** -F.t:
+        out.append(exact("propagated", bool(f.stats.propagations) == bool(info.settled[0])))
+    elif bool(f.stats.propagations) != bool(info.settled[0]):
+        return out  # the two took different sides of the limit: nothing else is comparable
+    for name, got, want in (("a13_sum", f.a13_sum, ref.a13_sum[0]), ("a23_sum", f.a23_sum, ref.a23_sum[0])):
+        out.append(err(name, got - want * mpmath.mpf(2) ** F.t, 0.503, F.t, "m/rad", "0.503 (this tick's entry)"))
+    out.append(exact("sums within the limit", max(abs(f.a13_sum), abs(f.a23_sum)) <= fw.k("jacobian_sum_limit")))
+    a = max(abs(info.a13_sum[0]), abs(info.a23_sum[0]))
+    assert a <= lim + mpmath.mpf("0.0046")
     for k, (i, j) in IDX.items():
-        # A P Aᵀ (<= 1.003) + noise (0.5 + 1e-6) + the Jacobian's error (0.503 LSB_t) times
-        # |P_i3| (<= P_MAX) twice
-        bound = 1.003 + 0.5 + 1e-6 + 2 * 0.503 * 2.0 ** (F.c - F.t) * 4 * (1 + a)
+        # A P Aᵀ (0.5 + 0.5 (1 + |a|)) + noise (0.5 + 1e-6) + the Jacobian's error (0.503
+        # LSB_t) times |P_i3| (<= P_MAX) twice; P untouched where not propagated
+        bound = (0.5 + 0.5 * (1 + a) + 0.5 + 1e-6 + 2 * 0.503 * 2.0 ** (F.c - F.t) * 4 * (1 + a)
+                 if info.settled[0] else 0)
         out.append(err("P." + k, getattr(f.p, k) - ref.P[0, i, j] * mpmath.mpf(2) ** F.c, bound, F.c,
-                       cov_unit(k), "1.003 + 0.5 + 1e-6 + 2 * 0.503 * 2^(c-t) * 4 (1 + |a|)"))
+                       cov_unit(k), "0.5 + 0.5 (1 + |a|) + 0.5 + 1e-6 + 2 * 0.503 * 2^(c-t) * 4 (1 + |a|), or 0"))
     out.append(exact("pose in POSE_X", fw.lib.POSE_X_MIN <= f.x.x_m <= fw.lib.POSE_X_MAX))
     return out
 
@@ -252,8 +275,54 @@ def test_predict_full_step_with_noise_flush(fw, pq, data):
     pr = data.draw(st.integers(0, flush - 1 - pl))
     dn = data.draw(odo_st())
     coll = data.draw(st.booleans())
-    bad = over(predict_full_errors(fw, pq, x, y, th, cov, pl, pr, dn, coll))
+    sums = (data.draw(jacobian_sum_st(fw)), data.draw(jacobian_sum_st(fw)))
+    bad = over(predict_full_errors(fw, pq, x, y, th, cov, pl, pr, dn, coll, sums))
     assert not bad, bad
+
+
+def test_prediction_of_P_is_deferred_exactly(fw, pq):
+    """ekf.h: P is propagated with the summed Jacobian only at a flush, a collision, the sum
+    limit or before a correction; between, it stays as it was, and the propagation once with
+    the sums gives P to within the rounding of one propagation of the ticks one by one
+    (product of the A of 10.11 = A with the summed entries).  Drives a curve at P far above
+    its rounding, then compares with ekf_flush_cov against the reference's A-by-A product."""
+    F = Fmt(fw)
+    cov = {"xx": 1 << (F.c - 8), "xy": 1 << (F.c - 12), "xt": -(1 << (F.c - 11)), "yy": 1 << (F.c - 9),
+           "yt": 1 << (F.c - 10), "tt": 1 << (F.c - 6)}
+    f = c_state(fw, 1 << F.p, 1 << F.p, fw.k("angle_half") // 4, cov)
+    st0 = ref_state(fw, f)
+    P0 = dict(cov)
+    d = fw.ffi.new("odo_delta_t *")
+    m = fw.ffi.new("pose_t *")
+    A_prod = mpmath.eye(3)
+    th = st0.th[0]
+    for _ in range(20):  # a left curve, 20 ticks, below the noise flush and the sum limit
+        fw.lib.odo_step(60, 90, d)
+        inc = increment_of(fw, d)
+        a13, a23 = re.jacobian(B.arr([th]), inc, B)
+        A_prod = mpmath.matrix([[1, 0, a13[0]], [0, 1, a23[0]], [0, 0, 1]]) * A_prod
+        th = th + inc.dtheta[0]
+        fw.lib.ekf_predict(f, d, 0, m)
+        assert {k: getattr(f.p, k) for k in COV_FIELDS} == P0  # untouched in between
+    assert f.stats.propagations == 0 and f.stats.noise_flushes == 0
+    # the product is A with the summed entries, exactly
+    assert A_prod[0, 1] == 0 and A_prod[1, 0] == 0 and A_prod[2, 0] == 0 and A_prod[2, 1] == 0
+    pl, pr = f.noise_pulses_l, f.noise_pulses_r
+    fw.lib.ekf_flush_cov(f)
+    assert f.stats.propagations == 1 and (f.a13_sum, f.a23_sum, f.noise_pulses_l, f.noise_pulses_r) == (0, 0, 0, 0)
+    Pm = mpmath.matrix(3, 3)
+    for k, (i, j) in IDX.items():
+        Pm[i, j] = Pm[j, i] = F.real(cov[k], F.c)
+    want = A_prod * Pm * A_prod.T
+    q = _noise(fw, pl, pr, f.x.theta)
+    a = max(abs(A_prod[0, 2]), abs(A_prod[1, 2]))
+    for k, (i, j) in IDX.items():
+        noise = q["xx yy tt".split().index(k)] if k in ("xx", "yy", "tt") else 0
+        got = getattr(f.p, k) - noise
+        # one propagation (0.5 + 0.5 (1 + |a|)) and the sums' rounding: 20 entries of 0.503
+        # LSB_t each, times |P_i3| twice
+        bound = 0.5 + 0.5 * (1 + a) + 2 * 20 * 0.503 * 2.0 ** (F.c - F.t) * 2 * float(max(abs(Pm[0, 2]), abs(Pm[1, 2]), Pm[2, 2]) + 1)
+        assert abs(got - want[i, j] * mpmath.mpf(2) ** F.c) <= bound, (k, got, want[i, j] * 2 ** F.c, bound)
 
 
 def test_noise_accumulates_until_representable(fw, pq):
@@ -455,8 +524,8 @@ def test_sequential_scalar_updates_equal_joint_update(pq):
 
 def test_reference_ekf_agrees_with_filterpy(pq):
     """The reference EKF (prediction 10.8/10.11/4.8 with the noise model, corrections of
-    Table 10.1, the noise flush before a correction, the update of a delayed fix against
-    P - Q_L) against FilterPy's ExtendedKalmanFilter fed the same matrices: an independent
+    Table 10.1, the deferred prediction of P, the noise flush before a correction, the update
+    of a delayed fix against P - Q_L) against FilterPy's ExtendedKalmanFilter fed the same matrices: an independent
     implementation of the filter equations.  Agreement to 1e-9 over a drive with fixes (gate
     and clamps inactive)."""
     from filterpy.kalman import ExtendedKalmanFilter
@@ -522,7 +591,10 @@ def test_reference_ekf_agrees_with_filterpy(pq):
         assert abs(float(st.x[0]) - kf.x[0]) < 1e-9
         assert abs(float(st.y[0]) - kf.x[1]) < 1e-9
         assert abs(float(ra.diff(st.th, B.arr([kf.x[2]]), B)[0])) < 1e-9
-        assert np.max(np.abs(np.array(st.P[0], dtype=float) - kf.P)) < 1e-9
+        # the reference defers the prediction of P (ekf.h): its P now is P propagated by the
+        # summed Jacobian, which FilterPy forms tick by tick
+        P_now = re.propagated(st.P, st.a13_sum, st.a23_sum, B)
+        assert np.max(np.abs(np.array(P_now[0], dtype=float) - kf.P)) < 1e-9
 
 
 # --- the noise flush before a correction and the update of a delayed fix (ekf.h) -------------

@@ -250,10 +250,7 @@ def test_consistency_check_passes_the_textbook_filter():
     truth is known), the filter for which the truth's model is exact - the float reference
     EKF with the process noise added every tick and each global-vision fix taken without
     delay (robust/nees_diag.py) - passes the window test (measured: 25 of 25 windows inside,
-    mean NEES 3.03).  The firmware in the same run is not the positive control: its NEES is
-    13-16 % high (the fixed point of Q_COV=24, the flush of 10.5 and the fixes' latency,
-    docs/robustness.md); it passes at this size (21 of 25, floor 19), which the long
-    consistency run of make soak does not (95 of 125, floor 110)."""
+    mean NEES 3.03)."""
     from robust import nees_diag
     from robust.soak import window_test
 
@@ -277,3 +274,25 @@ def test_consistency_check_fails_on_seeded_inconsistency(vision_scale, process_s
     assert w["windows"] == 25 and not w["passed"], w
     assert w["above"] >= 19, w
     assert r["clean"] and r["refused_ticks"] == 0, r["violations_listed"]
+
+
+@pytest.mark.slow
+def test_firmware_passes_the_consistency_run():
+    """The firmware itself in the consistency run's worlds: the window test passes, and the
+    mean NEES over all S x B samples lies inside its two-sided 99.9 % bounds, chi-square(3 S B)
+    / (S B) for a consistent filter (the samples 2 s apart are nearly independent, lag-1
+    autocorrelation 0.07; 800 samples: [2.72, 3.29]).  The firmware before the three design
+    fixes of docs/robustness.md (deferred prediction of P, flush before each correction, the
+    latency window's noise) measured 3.46 here and fails the mean bound."""
+    from scipy import stats
+
+    from robust.soak import run_consistency, window_test
+
+    r = run_consistency(CONS_TICKS, CONS_WORLDS, CONS_SEED, variant="host", progress=False)
+    assert r["clean"] and r["refused_ticks"] == 0, r["violations_listed"]
+    w = window_test(r["nees"])
+    assert w["windows"] == 25 and w["passed"], w
+    n = r["nees"].size
+    lo, hi = (stats.chi2.ppf(q, 3 * n) / n for q in (0.0005, 0.9995))
+    mean = float(r["nees"].mean())
+    assert lo <= mean <= hi, (mean, lo, hi)

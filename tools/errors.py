@@ -170,7 +170,7 @@ def _odometry(arc: bool) -> Callable[[Ctx, str, int], None]:
 def _ekf_predict(c: Ctx, name: str, n: int) -> None:
     import test_ekf as T
     fw = c.fw
-    jl, jh = fw.range("jacobian")
+    jl, jh = fw.range("jacobian_sum")
     flush = fw.k("noise_flush_pulses")
 
     def state(case: Any) -> None:
@@ -197,7 +197,7 @@ def _ekf_predict(c: Ctx, name: str, n: int) -> None:
         cov = draw(T.cov_st(fw))
         pl = draw(st.integers(0, flush - 1))
         pr = draw(st.integers(0, flush - 1 - pl))
-        return x, y, th, cov, pl, pr, draw(T.odo_st()), draw(st.booleans())
+        return x, y, th, cov, pl, pr, draw(T.odo_st()), draw(st.booleans()), (draw(T.jacobian_sum_st(fw)), draw(T.jacobian_sum_st(fw)))
 
     def full(case: Any) -> None:
         c.table.record(name, [dataclasses.replace(e, name="A P Aᵀ + Q (ekf_predict) " + e.name)

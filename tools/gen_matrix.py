@@ -153,10 +153,11 @@ def gen_propagate() -> tuple[str, str]:
         if dst != src:
             lines.append(f"    {dst} = n{n};")
     lines.append("}")
-    decl = """/* P⁻ = A P Aᵀ (4.8) with the Jacobian A of (10.11): A = I except A13 = a13, A23 = a23.
+    decl = """/* P⁻ = A P Aᵀ (4.8) with the Jacobian A of (10.11): A = I except A13 = a13, A23 = a23,
+ * the entries summed over the predictions since P was last propagated (ekf.h).
  * a13, a23 in Q_TRIG; P in Q_COV. */
 void cov_propagate(cov_t *p, int32_t a13, int32_t a23)
-    REQUIRES(VALID(p) && COV_OK(p) && IN_RANGE(JACOBIAN, a13) && IN_RANGE(JACOBIAN, a23))
+    REQUIRES(VALID(p) && COV_OK(p) && IN_RANGE(JACOBIAN_SUM, a13) && IN_RANGE(JACOBIAN_SUM, a23))
     ASSIGNS(*p)
     ENSURES(COV_PRED_OK(p));
 """

@@ -70,6 +70,8 @@ typedef struct {
     pose_t x_pred;       /* after the prediction (10.8, 4.8, 10.12-10.19) */
     cov_t p_pred;
     uint32_t noise_pulses_l, noise_pulses_r; /* accumulator after the prediction */
+    int32_t a13_sum, a23_sum; /* the deferred Jacobian after the prediction (ekf.h) */
+    uint8_t propagated;       /* the prediction propagated P (4.8) this tick */
     pose_t x_compass, x_lv; /* after the compass / local vision correction (if any) */
     cov_t p_compass, p_lv;
     uint16_t gv_gated_run; /* after the tick */

@@ -7,7 +7,8 @@
  *   (10.8)         ekf_predict_state   x' = x - dx sin th + dy cos th, y' = y + dx cos th + dy sin th,
  *                                      th' = th + dth   (th = theta_{k-1})
  *   (10.11)        ekf_jacobian        A13 = -dx cos th - dy sin th, A23 = -dx sin th + dy cos th
- *   (4.8)          cov_propagate       P⁻ = A P Aᵀ  (generated straight-line code, matrix_gen.c)
+ *   (4.8)          cov_propagate       P⁻ = A P Aᵀ  (generated straight-line code, matrix_gen.c),
+ *                                      deferred: see below
  *   (10.12-10.15)  ekf_process_noise   f_x = v_x |cos th| + v_y |sin th|, f_y = v_x |sin th| + v_y |cos th|,
  *                                      f_th = v_th,  v_* = c_* Delta s
  *   (10.19)        ekf_predict         Q = diag(v_max) on a collision (v_max = P_MAX)
@@ -22,9 +23,17 @@
  * Process noise (10.5): the per-tick terms can be below one LSB of Q_COV, so the distance
  * travelled is accumulated, as encoder pulses (exact), until c_x * Delta s reaches
  * K_NOISE_FLUSH_LSB LSBs (K_NOISE_FLUSH_PULSES), and then added to P; it is also added
- * before every correction (ekf_flush_noise), so that a fix meets the noise accrued until
+ * before every correction (ekf_flush_cov), so that a fix meets the noise accrued until
  * now.  Delta s is the distance travelled by both wheels, |d_l| + |d_r|; c_* are per metre
  * of Delta s (docs/decisions.md).
+ *
+ * The covariance's prediction (4.8) is deferred for the same reason: one tick's change of
+ * P, such as A13 P_tt for P_xt, is often below half an LSB of Q_COV and rounded away every
+ * tick, which makes P too small (docs/robustness.md, consistency run).  The A of (10.11)
+ * differ from I only in A13, A23, so the product of several is A with those entries summed:
+ * the prediction sums them (a13_sum, a23_sum) and P is propagated once, exactly as by the
+ * ticks one by one, at a noise flush, a collision, before a correction, or when a sum
+ * exceeds K_JACOBIAN_SUM_LIMIT.  The noise of the interval is added after it, as before.
  *
  * Delayed fixes (4.2.2, 10.6): a fix taken L ms ago is moved to now by the odometry of those
  * L ms (latency.h), but it says nothing about the process noise of that window, which the
@@ -76,7 +85,7 @@ typedef struct {
 #define EKF_REJECT_GATE 1
 
 typedef struct {
-    uint32_t predictions, noise_flushes, collisions;
+    uint32_t predictions, propagations, noise_flushes, collisions;
     uint32_t accepted, gated, relocalisations;
     uint32_t clipped_cov, clipped_gain, clipped_step, clamped_pose;
 } ekf_stats_t;
@@ -85,6 +94,7 @@ typedef struct {
     pose_t x;
     cov_t p;
     uint32_t noise_pulses_l, noise_pulses_r; /* pulses since the last noise flush (10.5) */
+    int32_t a13_sum, a23_sum;                /* Jacobian (10.11) not yet applied to P, Q_TRIG */
     uint16_t gv_gated_run;                   /* global-vision fixes gated in a row */
     ekf_stats_t stats;
 } ekf_t;
@@ -94,6 +104,7 @@ typedef struct {
     (POSE_OK(&(f)->x) && COV_OK(&(f)->p) && IN_RANGE(NOISE_PULSES, (f)->noise_pulses_l) &&  \
      IN_RANGE(NOISE_PULSES, (f)->noise_pulses_r) &&                                         \
      (f)->noise_pulses_l + (f)->noise_pulses_r < (uint32_t)K_NOISE_FLUSH_PULSES &&          \
+     ABS_LE((f)->a13_sum, K_JACOBIAN_SUM_LIMIT) && ABS_LE((f)->a23_sum, K_JACOBIAN_SUM_LIMIT) && \
      (f)->gv_gated_run < K_GATE_RESET_COUNT)
 
 /* Start at pose x0 with diagonal variances (Q_COV) var_pos (x and y) and var_theta. */
@@ -132,12 +143,14 @@ void ekf_process_noise(int32_t ds_m, int32_t s, int32_t c, int32_t *qx, int32_t 
     ASSIGNS(*qx, *qy, *qt)
     ENSURES(IN_RANGE(NOISE_Q, *qx) && IN_RANGE(NOISE_Q, *qy) && IN_RANGE(NOISE_Q, *qt));
 
-/* (10.5): add the process noise of the pulses accumulated since the last flush (10.12-10.15
- * at the current heading) to P, and empty the accumulator.  Called before every correction. */
-void ekf_flush_noise(ekf_t *f)
+/* P brought up to date: the deferred prediction (4.8 with the summed Jacobian), then the
+ * process noise of the pulses accumulated since the last flush (10.5, 10.12-10.15 at the
+ * current heading); both accumulators emptied.  Called before every correction. */
+void ekf_flush_cov(ekf_t *f)
     REQUIRES(VALID(f) && EKF_OK(f))
     ASSIGNS(*f)
     ENSURES(EKF_OK(f) && f->noise_pulses_l == 0 && f->noise_pulses_r == 0)
+    ENSURES(f->a13_sum == 0 && f->a23_sum == 0)
     ENSURES(f->x.x_m == OLD(f->x.x_m) && f->x.y_m == OLD(f->x.y_m) && f->x.theta == OLD(f->x.theta))
     ENSURES(f->gv_gated_run == OLD(f->gv_gated_run));
 
@@ -160,6 +173,7 @@ int ekf_correct_scalar(ekf_t *f, int axis, int32_t z, int32_t r)
     ASSIGNS(*f)
     ENSURES(POSE_OK(&f->x) && COV_OK(&f->p))
     ENSURES(f->noise_pulses_l == OLD(f->noise_pulses_l) && f->noise_pulses_r == OLD(f->noise_pulses_r))
+    ENSURES(f->a13_sum == OLD(f->a13_sum) && f->a23_sum == OLD(f->a23_sum))
     ENSURES(f->gv_gated_run == OLD(f->gv_gated_run))
     ENSURES(RESULT == EKF_ACCEPTED || RESULT == EKF_REJECT_GATE);
 

@@ -29,10 +29,11 @@ void mat3_mul_abt(const int32_t a[3][3], const int32_t b[3][3], int32_t c[3][3],
     REQUIRES(MAT3_BOUNDED(a, INT32_C(1) << 30) && MAT3_BOUNDED(b, INT32_C(1) << 30))
     ASSIGNS(c[0][0], c[0][1], c[0][2], c[1][0], c[1][1], c[1][2], c[2][0], c[2][1], c[2][2]);
 
-/* P⁻ = A P Aᵀ (4.8) with the Jacobian A of (10.11): A = I except A13 = a13, A23 = a23.
+/* P⁻ = A P Aᵀ (4.8) with the Jacobian A of (10.11): A = I except A13 = a13, A23 = a23,
+ * the entries summed over the predictions since P was last propagated (ekf.h).
  * a13, a23 in Q_TRIG; P in Q_COV. */
 void cov_propagate(cov_t *p, int32_t a13, int32_t a23)
-    REQUIRES(VALID(p) && COV_OK(p) && IN_RANGE(JACOBIAN, a13) && IN_RANGE(JACOBIAN, a23))
+    REQUIRES(VALID(p) && COV_OK(p) && IN_RANGE(JACOBIAN_SUM, a13) && IN_RANGE(JACOBIAN_SUM, a23))
     ASSIGNS(*p)
     ENSURES(COV_PRED_OK(p));
 

@@ -241,7 +241,7 @@ static void tick(fw_t *fw, const fw_inputs_t *in, fw_outputs_t *out, fw_trace_t 
     tdt_input_t p;
     bhv_output_t bo;
     int32_t tl, tr_mps;
-    uint32_t flushes = fw->ekf.stats.noise_flushes;
+    uint32_t flushes = fw->ekf.stats.noise_flushes, propagations = fw->ekf.stats.propagations;
     if (tr) {
         fw_trace_t zero = {0};
         *tr = zero;
@@ -261,10 +261,13 @@ static void tick(fw_t *fw, const fw_inputs_t *in, fw_outputs_t *out, fw_trace_t 
     lat_push(&fw->lat, &motion, (uint32_t)fx_abs(d.dn_l), (uint32_t)fx_abs(d.dn_r));
     if (tr) {
         tr->flushed = fw->ekf.stats.noise_flushes != flushes;
+        tr->propagated = fw->ekf.stats.propagations != propagations;
         tr->motion = motion;
         tr->x_pred = fw->ekf.x;
         tr->p_pred = fw->ekf.p;
         tr->noise_pulses_l = fw->ekf.noise_pulses_l;
+        tr->a13_sum = fw->ekf.a13_sum;
+        tr->a23_sum = fw->ekf.a23_sum;
         tr->noise_pulses_r = fw->ekf.noise_pulses_r;
     }
     fw_correct(fw, in, &gv, tr);

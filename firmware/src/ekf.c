@@ -18,6 +18,8 @@ void ekf_init(ekf_t *f, const pose_t *x0, int32_t var_pos, int32_t var_theta)
     f->p.yt = 0;
     f->noise_pulses_l = 0;
     f->noise_pulses_r = 0;
+    f->a13_sum = 0;
+    f->a23_sum = 0;
     f->gv_gated_run = 0;
     f->stats = zero;
 }
@@ -106,20 +108,35 @@ static void take_accrued_noise(ekf_t *f, int32_t s, int32_t c, int32_t *qx, int3
     f->stats.noise_flushes++;
 }
 
-void ekf_flush_noise(ekf_t *f)
+/* (4.8) once for the predictions since the last propagation: A with the summed entries. */
+static void propagate_sums(ekf_t *f)
 {
-    int32_t s, c, qx, qy, qt;
-    if (f->noise_pulses_l + f->noise_pulses_r == 0u) {
-        return; /* nothing accrued (the common case after a flush) */
+    OBSERVE("ekf_predict", "a13_sum", f->a13_sum);
+    OBSERVE("ekf_predict", "a23_sum", f->a23_sum);
+    cov_propagate(&f->p, f->a13_sum, f->a23_sum);
+    f->stats.propagations++;
+    f->a13_sum = 0;
+    f->a23_sum = 0;
+}
+
+void ekf_flush_cov(ekf_t *f)
+{
+    int32_t s, c, qx = 0, qy = 0, qt = 0;
+    if (f->noise_pulses_l + f->noise_pulses_r == 0u && f->a13_sum == 0 && f->a23_sum == 0) {
+        return; /* nothing deferred (the common case after a flush) */
     }
-    angle_sincos(f->x.theta, &s, &c);
-    take_accrued_noise(f, s, c, &qx, &qy, &qt);
+    if (f->noise_pulses_l + f->noise_pulses_r != 0u) {
+        angle_sincos(f->x.theta, &s, &c);
+        take_accrued_noise(f, s, c, &qx, &qy, &qt);
+    }
+    propagate_sums(f);
     f->stats.clipped_cov += (uint32_t)cov_add_diag(&f->p, qx, qy, qt);
 }
 
 void ekf_predict(ekf_t *f, const odo_delta_t *d, int collision, pose_t *motion)
 {
     int32_t s, c, a13, a23, qx = 0, qy = 0, qt = 0;
+    int settle;
     angle_sincos(f->x.theta, &s, &c); /* theta_{k-1}: used by (10.8), (10.11), (10.13) */
     ekf_jacobian(d, s, c, &a13, &a23);
     ekf_predict_state(&f->x, d, s, c, &motion->x_m, &motion->y_m);
@@ -129,7 +146,9 @@ void ekf_predict(ekf_t *f, const odo_delta_t *d, int collision, pose_t *motion)
     OBSERVE("ekf_predict", "a13", a13);
     OBSERVE("ekf_predict", "a23", a23);
     OBSERVE("ekf_predict", "motion.theta", motion->theta);
-    cov_propagate(&f->p, a13, a23);
+    /* (4.8) deferred (ekf.h): |sum| <= K_JACOBIAN_SUM_LIMIT before, so within JACOBIAN_SUM */
+    f->a13_sum += a13;
+    f->a23_sum += a23;
     f->stats.predictions++;
     if (collision) {
         /* (10.19): no statement about the model error is possible; take it as large as
@@ -138,16 +157,22 @@ void ekf_predict(ekf_t *f, const odo_delta_t *d, int collision, pose_t *motion)
         f->noise_pulses_l = 0;
         f->noise_pulses_r = 0;
         f->stats.collisions++;
+        settle = 1;
     } else {
         f->noise_pulses_l += (uint32_t)fx_abs(d->dn_l);
         f->noise_pulses_r += (uint32_t)fx_abs(d->dn_r);
+        settle = !ABS_LE(f->a13_sum, K_JACOBIAN_SUM_LIMIT) || !ABS_LE(f->a23_sum, K_JACOBIAN_SUM_LIMIT);
         if (f->noise_pulses_l + f->noise_pulses_r >= (uint32_t)K_NOISE_FLUSH_PULSES) {
             take_accrued_noise(f, s, c, &qx, &qy, &qt);
+            settle = 1;
         }
     }
-    OBSERVE("ekf_predict", "qx", qx);
-    OBSERVE("ekf_predict", "qt", qt);
-    f->stats.clipped_cov += (uint32_t)cov_add_diag(&f->p, qx, qy, qt);
+    if (settle) {
+        propagate_sums(f);
+        OBSERVE("ekf_predict", "qx", qx);
+        OBSERVE("ekf_predict", "qt", qt);
+        f->stats.clipped_cov += (uint32_t)cov_add_diag(&f->p, qx, qy, qt);
+    }
 }
 
 /* The innovation of one component: z - x, wrapped for the heading (10.4). */
@@ -226,7 +251,7 @@ int ekf_correct_scalar(ekf_t *f, int axis, int32_t z, int32_t r)
 
 int ekf_correct_compass(ekf_t *f, angle_t z, int32_t r_extra)
 {
-    ekf_flush_noise(f);
+    ekf_flush_cov(f);
     return ekf_correct_scalar(f, 2, z, K_R_COMPASS + r_extra);
 }
 
@@ -253,7 +278,7 @@ int ekf_correct_pose(ekf_t *f, int sensor, const pose_t *z, const int32_t r_extr
     OBSERVE("ekf_correct_pose", "ry", ry);
     OBSERVE("ekf_correct_pose", "rt", rt);
     int32_t s, c, q[3] = {0, 0, 0};
-    ekf_flush_noise(f);
+    ekf_flush_cov(f);
     /* The covariance when the fix was taken: P less the latency window's noise (ekf.h). */
     if (lat_pulses[0] + lat_pulses[1] != 0u) {
         angle_sincos(f->x.theta, &s, &c);

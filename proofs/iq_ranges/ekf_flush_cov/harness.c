@@ -6,5 +6,5 @@ void harness(void);
 void harness(void)
 {
     ekf_t *f;
-    ekf_flush_noise(f);
+    ekf_flush_cov(f);
 }
