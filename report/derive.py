@@ -171,8 +171,13 @@ def derive_all(p: Params) -> dict[str, tuple[Interval, str]]:
     a13, a23 = ekf.jacobian(th, inc_h, b)
     put("jacobian", np.concatenate([a13, a23]), "reference/ekf.jacobian (10.11), theta tiled")
     put("trig", np.concatenate([b.sin(th), b.cos(th)]), "sin, cos over the theta contract")
-    # A P A^T (4.8) with every P entry in its contract (|P_ij| <= P_MAX, P_ii in [0, P_MAX])
-    j = iv.mpf([min(hull(a13)[0], hull(a23)[0]), max(hull(a13)[1], hull(a23)[1])])
+    # the deferred Jacobian (ekf.h): a sum within the limit before the tick, plus this tick's
+    j1 = iv.mpf([min(hull(a13)[0], hull(a23)[0]), max(hull(a13)[1], hull(a23)[1])])
+    lim = iv.mpf(p.v("jacobian_sum_limit"))
+    j = iv.mpf([-lim.b, lim.b]) + j1
+    put("jacobian_sum", (j.a, j.b), "(4.8 deferred) |sum| <= jacobian_sum_limit before the tick + reference/ekf.jacobian")
+    # A P A^T (4.8) with every P entry in its contract (|P_ij| <= P_MAX, P_ii in [0, P_MAX]),
+    # A with the summed entries
     P = np.empty((1, 3, 3), dtype=object)
     for i_, k_ in itertools.product(range(3), range(3)):
         P[0, i_, k_] = _ivmpf(R("cov_diag") if i_ == k_ else R("cov_off"))
@@ -182,16 +187,18 @@ def derive_all(p: Params) -> dict[str, tuple[Interval, str]]:
     A[0, 0, 2] = j
     A[0, 1, 2] = j
     Pp = np.matmul(np.matmul(A, P), np.transpose(A, (0, 2, 1)))
-    put("cov_pred", Pp, "(4.8) A P A^T over the P contract and the derived jacobian")
+    put("cov_pred", Pp, "(4.8) A P A^T over the P contract and the derived jacobian_sum")
 
     # -- process noise (10.5, 10.12-10.15): accumulated pulses up to the flush rule ------------
     flush = p.i("noise_flush_pulses")
     emax = int(hi)
-    # before a tick both wheels together hold < flush pulses; one tick adds <= emax per wheel
-    put("noise_pulses", (mpmath.mpf(0), mpmath.mpf(flush - 1 + emax)),
-        "flush rule (10.5): < noise_flush_pulses before the tick, + enc_delta_max")
-    ds = iv.mpf([0, (flush - 1 + 2 * emax) * max(p.m_per_pulse_l, p.m_per_pulse_r)])
-    put("noise_ds", (ds.a, ds.b), "(10.5) pulses of both wheels at a flush x metres per pulse")
+    # before a tick both wheels together hold < flush pulses; one tick adds <= emax per wheel;
+    # a latency window (ekf_correct_pose) holds at most lat_max_ms ticks of emax per wheel
+    win = p.i("lat_max_ms") * emax
+    put("noise_pulses", (mpmath.mpf(0), mpmath.mpf(max(flush - 1 + emax, win))),
+        "flush rule (10.5): < noise_flush_pulses before the tick, + enc_delta_max; or a latency window")
+    ds = iv.mpf([0, max(flush - 1 + 2 * emax, 2 * win) * max(p.m_per_pulse_l, p.m_per_pulse_r)])
+    put("noise_ds", (ds.a, ds.b), "(10.5) pulses of both wheels at a flush or in a latency window x metres per pulse")
     fx, fy, ft = ekf.process_noise(one(ds), th, p, b)
     put("noise_q", np.concatenate([fx, fy, ft]), "reference/ekf.process_noise (10.12-10.15), theta tiled")
 

@@ -13,11 +13,8 @@ on the same encoder counts and fixes, free-running from the firmware's start sta
   (10.6) with each fix updated against P less its window's process noise; differs from the
   firmware by the fixed-point arithmetic only;
 * "as the firmware, P rounded to Q_COV": the same, with P put on the firmware's covariance
-  grid after each prediction and each fix: how much of the fixed-point part is P's quantisation;
-* "as the firmware, P rounded at fixes only": P put on the grid after each fix but carried
-  exactly through the predictions in between: what a covariance prediction deferred to the
-  next fix (the product of the ticks' A of 10.11, which is A with the summed entries) would
-  leave of that part;
+  grid after each prediction and each fix: how much of the fixed-point part is P's quantisation
+  (with the deferred prediction of ekf.h, P changes only where it is propagated or corrected);
 * "noise every tick": the process noise added to P on every tick it accrues (no flush
   threshold), everything else the same;
 * "fixes without delay": the global-vision fix replaced by the same noise added to the true
@@ -45,14 +42,12 @@ import numpy as np
 
 from robust.soak import SAMPLE_TICKS, WINDOW, Consistency, _f3, analyse, autocorrelation
 
-VARIANTS = {  # name: (process noise every tick, fixes without delay, P rounded to Q_COV: None,
-    #                "step" after every prediction and fix, "fix" after every fix only)
-    "as the firmware": (False, False, None),
-    "as the firmware, P rounded to Q_COV": (False, False, "step"),
-    "as the firmware, P rounded at fixes only": (False, False, "fix"),
-    "noise every tick": (True, False, None),
-    "fixes without delay": (False, True, None),
-    "both": (True, True, None),
+VARIANTS = {  # name: (process noise every tick, fixes without delay, P rounded to Q_COV)
+    "as the firmware": (False, False, False),
+    "as the firmware, P rounded to Q_COV": (False, False, True),
+    "noise every tick": (True, False, False),
+    "fixes without delay": (False, True, False),
+    "both": (True, True, False),
 }
 TEXTBOOK = "both"  # the filter for which the consistency run's truth model is exact
 
@@ -73,7 +68,7 @@ def _twin_params(p: Any, every_tick: bool) -> Any:
 class Twin:
     """One float64 filter of the reference model on the firmware's inputs."""
 
-    def __init__(self, w: Consistency, every_tick: bool, no_delay: bool, round_p: str | None) -> None:
+    def __init__(self, w: Consistency, every_tick: bool, no_delay: bool, round_p: bool) -> None:
         from reference import ekf as re
         from reference import latency as rl
         from reference.backend import F64
@@ -81,11 +76,10 @@ class Twin:
         self.b = b = F64()
         self.p = _twin_params(w.p, every_tick)
         self.no_delay = no_delay
-        # round_p: P put on the firmware's Q_COV grid after each correction (not inside the
-        # three scalar updates of a fix) and, with "step", after each prediction: how much of
-        # the firmware's excess is the covariance's quantisation
+        # round_p: P put on the firmware's Q_COV grid after the prediction and after each
+        # correction (not inside the three scalar updates of a fix): how much of the
+        # firmware's excess is the covariance's quantisation
         self.lsb = 2.0 ** -w.qc if round_p else 0.0
-        self.round_predictions = round_p == "step"
         e = w.state["ekf"]
         qp, qa, qc = 2.0 ** w.qp, 2.0 ** w.qa, 2.0 ** w.qc
         P = np.zeros((w.B, 3, 3))
@@ -108,8 +102,7 @@ class Twin:
         inc = (ro.step_arc if p.cfg.odo_arc else ro.step_segment)(dn[:, 0], dn[:, 1], p, b)
         self.st, info = re.predict(self.st, inc, dn[:, 0], dn[:, 1], np.zeros(len(dn), dtype=bool), p, b)
         self.mot.push(info.motion_x, info.motion_y, inc.dtheta, dn[:, 0], dn[:, 1])
-        if self.round_predictions:
-            self._round()
+        self._round()
         c = inp["compass_new"] != 0
         if c.any():
             self.st, _ = re.correct_compass(self.st, inp["compass_decideg"] * math.pi / 1800, 0.0, c, p, b)
