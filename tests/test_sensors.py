@@ -29,8 +29,11 @@ def test_mm_to_m_exhaustive(fw):
 
 
 def test_compass_words(fw):
+    """Every 7th word and the edges of the valid range (0, the largest valid reading 359.9 deg
+    and the word after it: mutant sensor_compass_range, which the stride of 7 missed)."""
     z = fw.ffi.new("angle_t *", 12345)
-    for raw in range(0, 65536, 7):
+    top = fw.k("compass_raw_max")
+    for raw in sorted(set(range(0, 65536, 7)) | {0, 1, top - 1, top, top + 1, 65535}):
         z[0] = 12345
         rc = fw.lib.sensor_compass(raw, z)
         if raw <= fw.k("compass_raw_max"):
