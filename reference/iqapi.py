@@ -183,6 +183,54 @@ def saturated(v: Any) -> Any:
     return min(max(v, MP.mpf(INT32_MIN)), MP.mpf(INT32_MAX))
 
 
+# ---- exact truths of the integer families (products, parts, conversions, shifts) -----------
+
+def _fits(v: int) -> int | None:
+    """v if it is an int32, else None: these families are defined only where the result fits
+    (IQmathLib.h: "must fit"; TI's C28x code wraps or saturates there, undocumented)."""
+    return v if INT32_MIN <= v <= INT32_MAX else None
+
+
+def _trunc_div(p: int, q: int) -> int:
+    """p / 2^q rounded toward zero (TI's C28x: |A| |B| >> q with the sign applied)."""
+    return -((-p) >> q) if p < 0 else p >> q
+
+
+def integer_truth(op: str, q: int, args: tuple[int, ...], sem: int) -> int | None:
+    """The exact value of one integer family at N = q under the semantics sem (C28X or MSPM0),
+    or None where IQmathLib.h says the result must fit and it does not.
+
+    mpyIQX (a, ia, b, ib): floor(a*b / 2^(ia+ib-q)) (TI's __IQxmpy shifts the 64-bit product);
+    mpyI32, mpyI32int, mpyI32frac (a, i): i an integer; int, frac, abs (a,); convert (a, n):
+    _IQ{q}toIQ{n}, exact to a finer format, floor to a coarser one."""
+    floor_mode = sem == MSPM0
+    part = (lambda p: p >> q) if floor_mode else (lambda p: _trunc_div(p, q))
+    a = args[0]
+    if op == "mpyIQX":
+        _, ia, b, ib = args
+        s = ia + ib - q
+        return _fits((a * b) >> s if s >= 0 else (a * b) << -s)
+    if op == "mpyI32":
+        return _fits(a * args[1])
+    if op == "mpyI32int":
+        return _fits(part(a * args[1]))
+    if op == "mpyI32frac":
+        p = a * args[1]  # the fraction always fits, whatever the integer part does
+        return p - (part(p) << q)
+    if op == "int":
+        return part(a)
+    if op == "frac":
+        return a - (part(a) << q)
+    if op == "abs":
+        if a == INT32_MIN:
+            return INT32_MIN if floor_mode else INT32_MAX  # MSPM0 wraps, C28x saturates
+        return abs(a)
+    if op == "convert":
+        n = args[1]
+        return _fits(a << (n - q)) if n >= q else a >> (q - n)
+    raise ValueError(op)
+
+
 # ---- the text conversions -------------------------------------------------------------------
 
 ATOIQ_OK, ATOIQ_SATURATED, ATOIQ_SYNTAX, ATOIQ_BAD_Q = 0, 1, 2, 3

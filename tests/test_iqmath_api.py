@@ -221,6 +221,110 @@ def test_the_firmware_primitives_follow_the_default() -> None:
     assert LIB.iq_atan2(0, 0, 24) == 0 and LIB.iq_atan2(0, -5, 29) > 0
 
 
+# ---- (c2) the integer families, bit for bit --------------------------------------------------
+
+INT_OPS = ("mpyIQX", "mpyI32", "mpyI32int", "mpyI32frac", "int", "frac", "abs", "convert")
+
+
+def integer_driver() -> str:
+    """A C program reading "op q a b c d" lines and printing the result of TI's per-N macro
+    (_IQ{q}mpyIQX, _IQ{q}mpyI32, ..., _IQ{q}toIQ{b}) for each: the public names, not helpers."""
+    calls = {
+        "mpyIQX": "_IQ{q}mpyIQX(a, (int)b, (_iq)c, (int)d)", "mpyI32": "_IQ{q}mpyI32(a, (long)b)",
+        "mpyI32int": "_IQ{q}mpyI32int(a, (long)b)", "mpyI32frac": "_IQ{q}mpyI32frac(a, (long)b)",
+        "int": "_IQ{q}int(a)", "frac": "_IQ{q}frac(a)", "abs": "_IQ{q}abs(a)",
+    }
+    lines = ['#include <stdio.h>', '#include <stdlib.h>', '#include "IQmathLib.h"',
+             "static long eval(int op, int q, _iq a, long long b, long long c, long long d)", "{",
+             "    (void)b; (void)c; (void)d;", "    switch (op * 64 + q) {"]
+    for k, op in enumerate(INT_OPS[:-1]):
+        lines += [f"    case {k * 64 + q}: return (long)({calls[op].format(q=q)});" for q in iqapi.ALL_N]
+    k = INT_OPS.index("convert")
+    for m in iqapi.ALL_N:  # _IQ{m}toIQ{n}: n in b
+        lines.append(f"    case {k * 64 + m}: switch ((int)b) {{")
+        lines += [f"        case {n}: return (long)_IQ{m}toIQ{n}(a);" for n in iqapi.ALL_N if n != m]
+        lines.append("        default: abort(); }")
+    lines += ["    default: abort();", "    }", "}",
+              "int main(void)", "{", "    int op, q; long long a, b, c, d;",
+              '    while (scanf("%d %d %lld %lld %lld %lld", &op, &q, &a, &b, &c, &d) == 6) {',
+              '        printf("%ld\\n", eval(op, q, (_iq)a, b, c, d));', "    }", "    return 0;", "}"]
+    return "\n".join(lines) + "\n"
+
+
+def integer_cases(seed: int, per_op: int) -> list[tuple[str, int, tuple[int, ...]]]:
+    """Edges and random operands (log-uniform magnitudes, so small and large both occur) for
+    every N, kept only where the result must fit (integer_truth is None otherwise)."""
+    rng = random.Random(seed)
+
+    def r32() -> int:
+        return max(INT32_MIN, min(INT32_MAX, rng.choice((-1, 1)) * rng.randint(0, 1 << rng.randint(0, 31))))
+
+    edges = [0, 1, -1, INT32_MAX, INT32_MIN, INT32_MIN + 1]
+    out = []
+    for op in INT_OPS:
+        for k in range(per_op):
+            q = rng.choice(list(iqapi.ALL_N))
+            a = edges[k] if k < len(edges) else r32()
+            if op == "mpyIQX":
+                args = (a, rng.randint(1, 30), r32(), rng.randint(1, 30))
+            elif op.startswith("mpyI32"):
+                args = (a, r32() >> rng.randint(0, 31))
+            elif op == "convert":
+                args = (a, rng.choice([n for n in iqapi.ALL_N if n != q]))
+            else:
+                args = (a,)
+            if all(iqapi.integer_truth(op, q, args, sem) is not None for sem in (C28X, MSPM0)):
+                out.append((op, q, args))
+    return out
+
+
+def integer_results(tmp_path: Path, cases: list, sem: str, code: str | None = None) -> list[int]:
+    r = build(tmp_path, code or integer_driver(), [], [f"-DIQP_SEMANTICS={sem}"], name="intops")
+    assert r.returncode == 0, r.stderr[-3000:]
+    text = "".join(f"{INT_OPS.index(op)} {q} {' '.join(map(str, (*args, 0, 0, 0)[:4]))}\n"
+                   for op, q, args in cases)
+    out = subprocess.run([str(tmp_path / "intops")], input=text, check=True, capture_output=True,
+                         text=True).stdout.split()
+    assert len(out) == len(cases)
+    return [int(v) for v in out]
+
+
+def check_integer_ops(tmp_path: Path, cases: list, sem: str, code: str | None = None) -> list:
+    mode = C28X if sem == "IQP_C28X" else MSPM0
+    got = integer_results(tmp_path, cases, sem, code)
+    return [(op, q, args, g, iqapi.integer_truth(op, q, args, mode))
+            for (op, q, args), g in zip(cases, got) if g != iqapi.integer_truth(op, q, args, mode)]
+
+
+@pytest.mark.parametrize("sem", ["IQP_C28X", "IQP_MSPM0"])
+def test_integer_families_exact(tmp_path: Path, sem: str) -> None:
+    """_IQNmpyIQX, _IQNmpyI32, _IQNmpyI32int/frac, _IQNint/frac, _IQNabs and _IQMtoIQN are
+    "exact" in IQmathLib.h: bit for bit against integer arithmetic (reference/iqapi.py's
+    integer_truth), every N, 3,000 operand sets per family where the result must fit.  No
+    tolerance: these are integer definitions."""
+    cases = integer_cases(seed=16, per_op=3000)
+    assert len(cases) > 6 * 3000  # the fit filter leaves most cases in
+    bad = check_integer_ops(tmp_path, cases, sem)
+    assert not bad, f"{len(bad)} results differ, e.g. {bad[:5]}"
+
+
+def test_integer_check_detects_a_wrong_rounding(tmp_path: Path) -> None:
+    """Negative: _IQNmpyI32int computed by floor where the C28x truncates toward zero (the
+    MSPM0 rule, a plausible slip), and _IQNmpyIQX rounding (ties up) instead of flooring where
+    it shifts right, are caught."""
+    cases = integer_cases(seed=17, per_op=500)
+    wrong = integer_driver().replace('#include "IQmathLib.h"', '#include "IQmathLib.h"\n'
+                                     "#undef IQP_MPYI32INT\n"
+                                     "#define IQP_MPYI32INT(a, b, q) iq_mpy_i32_int_floor((a), (b), (q))")
+    bad = check_integer_ops(tmp_path, cases, "IQP_C28X", wrong)
+    assert any(op == "mpyI32int" for op, *_ in bad)
+    wrong = re.sub(r"_IQ(\d+)mpyIQX\(a, \(int\)b, \(_iq\)c, \(int\)d\)",
+                   r"(_iq)(((long long)a * c + (((long long)b + d - \1) > 0 ? 1LL << (b + d - \1 - 1) : 0)) "
+                   r">> ((b + d - \1) > 0 ? (b + d - \1) : 0))", integer_driver())
+    bad = check_integer_ops(tmp_path, [c for c in cases if c[0] == "mpyIQX"], "IQP_C28X", wrong)
+    assert bad
+
+
 # ---- (d) the new functions, bit for bit -------------------------------------------------------
 
 C_NEW = {"exp": LIB.iq_exp, "log": LIB.iq_log, "asin": LIB.iq_asin, "acos": LIB.iq_acos,
