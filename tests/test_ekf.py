@@ -497,6 +497,48 @@ def correct_scalar_errors(fw, pq, x: int, y: int, th: int, cov: dict[str, int], 
     return out
 
 
+WHOLE_FIX = "measured (no bound asserted: the composition is bounded by the single-step rows)"
+
+
+def correct_pose_errors(fw, pq, x: int, y: int, th: int, cov: dict[str, int], z: tuple[int, int, int],
+                        extra: tuple[int, int, int], sensor: str) -> list[Err] | None:
+    """The whole vision correction, ekf_correct_pose (its three scalar steps composed, no
+    latency window), against the reference's correct_pose from the same state: the error a
+    fix leaves, where the single-step comparison (correct_scalar_errors) restarts the
+    reference from the firmware's state before each step.  None where a component lies within
+    1 LSB_c (in nu^2) of its gate in the reference.  The errors are recorded with an infinite
+    bound: a step's P error enters the next step's gain as dP/S and its state change as
+    dP |nu|/S <= 5 dP/sqrt(S), so a worst-case composed bound would be far above what the
+    arithmetic gives (about 570 LSB_p at S = R_min and an innovation at the gate); the checked
+    bounds are the single-step ones, this is the measurement of their composition."""
+    F = Fmt(fw)
+    f = c_state(fw, x, y, th, cov)
+    st0 = ref_state(fw, f)
+    zp = fw.ffi.new("pose_t *", {"x_m": z[0], "y_m": z[1], "theta": z[2]})
+    code = fw.lib.EKF_SENSOR_GLOBAL_VISION if sensor == "global" else fw.lib.EKF_SENSOR_LOCAL_VISION
+    mask = fw.lib.ekf_correct_pose(f, code, zp, fw.ffi.new("int32_t[3]", list(extra)),
+                                   fw.ffi.new("uint32_t[2]", [0, 0]))
+    ref, infos, _ = ref_ekf.correct_pose(
+        st0, sensor, (B.arr([F.real(z[0], F.p)]), B.arr([F.real(z[1], F.p)]), B.arr([F.real(z[2], F.a)])),
+        tuple(B.arr([F.real(e, F.c)]) for e in extra), np.array([True]), pq, B)
+    g = pq.v("gate_sigma")
+    if any(not abs(i.nu[0] ** 2 - g * g * i.S[0]) * mpmath.mpf(2) ** F.c > 1 for i in infos):
+        return None
+    want_mask = sum((1 << k) for k, i in enumerate(infos) if i.gated[0])
+    out = [exact("gate mask", mask == want_mask, "the same three decisions")]
+    if mask != want_mask:
+        return out
+    lsb = lambda b: mpmath.mpf(2) ** -b  # noqa: E731
+    out.append(err("x", f.x.x_m - ref.x[0] / lsb(F.p), math.inf, F.p, "m", WHOLE_FIX))
+    out.append(err("y", f.x.y_m - ref.y[0] / lsb(F.p), math.inf, F.p, "m", WHOLE_FIX))
+    e_th = ref_angles.diff(B.arr([F.real(f.x.theta, F.a)]), ref.th, B)[0] / lsb(F.a)
+    out.append(err("theta", e_th, math.inf, F.a, "rad", WHOLE_FIX))
+    for k, (i, j) in IDX.items():
+        out.append(err("P." + k, getattr(f.p, k) - ref.P[0, i, j] / lsb(F.c), math.inf, F.c,
+                       cov_unit(k), WHOLE_FIX))
+    return out
+
+
 @settings(derandomize=True, max_examples=400, deadline=None)
 @given(data=st.data(), axis=st.integers(0, 2), psd=st.booleans())
 def test_correct_scalar(fw, pq, data, axis, psd):
@@ -614,7 +656,9 @@ def test_partial_runs_end_and_full_gating_leaves_them(fw):
 
 def test_sequential_scalar_updates_equal_joint_update(pq):
     """Table 10.1 with H = I and diagonal R: three scalar updates (the firmware's order) give
-    the joint K = P (P + R)^-1 update exactly (reference, 50 digits, no gate active)."""
+    the joint K = P (P + R)^-1 update exactly (reference, 50 digits, no gate active), here
+    where the x and y updates do not carry the heading across z_theta +- pi (the next test
+    is the case where they do)."""
     rng = np.random.default_rng(7)
     for _ in range(20):
         Lm = rng.normal(size=(3, 3)) * 0.05
@@ -638,6 +682,39 @@ def test_sequential_scalar_updates_equal_joint_update(pq):
             assert abs(got[i] - xj[i]) < mpmath.mpf(10) ** -40
             for j in range(3):
                 assert abs(s1.P[0, i, j] - Pj[i, j]) < mpmath.mpf(10) ** -40
+
+
+def test_sequential_and_joint_updates_differ_when_the_heading_wraps(pq):
+    """Where they differ (docs/decisions.md): the joint update wraps the heading innovation
+    against the prior heading, the sequential one against the heading after the x and y
+    updates; when those carry the heading across z_theta +- pi the two wraps differ by 2 pi.
+    The issue's example in exact arithmetic (50 digits): state (1.0 m, 0.9 m, 0.1 rad),
+    P_xx 0.1, P_xt 0.5, P_yy 0.01, P_tt 4, a global-vision fix at (1.3 m, 0.9 m, 3.3416 rad):
+    no component gated, and the results differ by 9.300 mm in x and 6.520 mrad in the
+    heading (the values are this computation's, to 1 um and 1 urad)."""
+    two_pi = 2 * mpmath.pi
+    x = [mpmath.mpf("1.0"), mpmath.mpf("0.9"), mpmath.mpf("0.1")]
+    z = [mpmath.mpf("1.3"), mpmath.mpf("0.9"), mpmath.mpf("3.3416")]
+    entries = {(0, 0): "0.1", (0, 2): "0.5", (1, 1): "0.01", (2, 2): "4"}
+    P = np.zeros((1, 3, 3), dtype=object)
+    for i in range(3):
+        for j in range(3):
+            P[0, i, j] = mpmath.mpf(entries.get((min(i, j), max(i, j)), "0"))
+    R = [pq.v("r_gv_x"), pq.v("r_gv_y"), pq.v("r_gv_theta")]
+    s0 = ref_ekf.State(B.arr([x[0]]), B.arr([x[1]]), B.arr([x[2]]), P, np.array([0]), np.array([0]),
+                       np.array([0]))
+    s1, infos, _ = ref_ekf.correct_pose(s0, "global", tuple(B.arr([v]) for v in z),
+                                        tuple(B.arr([0]) for _ in range(3)), np.array([True]), pq, B)
+    assert not any(i.gated[0] for i in infos)
+    nu = z[2] - x[2]
+    nu -= two_pi * mpmath.floor((nu + mpmath.pi) / two_pi)  # the joint form's wrap, (10.4)
+    xj, _ = ref_ekf.correct_joint(np.array(x, dtype=object), P[0],
+                                  np.array([z[0], z[1], x[2] + nu], dtype=object),
+                                  np.diag(np.array(R, dtype=object)), B)
+    dth = (s1.th[0] - xj[2] + mpmath.pi) % two_pi - mpmath.pi
+    assert abs((s1.x[0] - xj[0]) - mpmath.mpf("0.009300")) < mpmath.mpf("1e-6")
+    assert abs(s1.y[0] - xj[1]) < mpmath.mpf(10) ** -40
+    assert abs(dth - mpmath.mpf("-0.006520")) < mpmath.mpf("1e-6")
 
 
 def test_reference_ekf_agrees_with_filterpy(pq):

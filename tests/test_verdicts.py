@@ -92,6 +92,39 @@ def test_a_deeply_nested_contract_is_still_seen(tmp_path: Path) -> None:
     assert "zz_nested has a contract but no proof" in p.stdout
 
 
+def test_an_ensures_wp_clause_no_wp_analysis_proves_fails(tmp_path: Path) -> None:
+    """An ENSURES_WP clause vanishes for CBMC (contracts.h): unless a WP analysis proves it,
+    nothing does.  Seeded: cov_minor_guarded taken out of run_framac's wp-cov analysis."""
+    root = _tree(tmp_path)
+    _edit(root / "proofs" / "frama-c" / "run_framac.py",
+          'WP_COV_FUNCTIONS = ["cov_minor_guarded", "cov_guard_minors"]',
+          'WP_COV_FUNCTIONS = ["cov_guard_minors"]')
+    p = subprocess.run([sys.executable, str(root / "proofs" / "tools" / "check_proofs.py")],
+                       capture_output=True, text=True, env=_env(root, root / "nocache"), timeout=120)
+    assert p.returncode == 1, p.stdout
+    assert "cov_minor_guarded has ENSURES_WP clauses" in p.stdout and "no WP analysis" in p.stdout
+
+
+def test_ensures_wp_is_a_wp_goal_and_invisible_to_cbmc(fw) -> None:
+    """gen_acsl writes an ENSURES_WP clause as an ACSL ensures named wp_nonlinear (a goal:
+    run_framac excludes only cbmc_bitprecise and lemmas), and contracts.h makes it vanish
+    under IQP_CBMC (preprocessed cov.h has no trace of the minors' product)."""
+    sys.path.insert(0, str(TOP / "tools"))
+    import gen_acsl
+
+    src = ("int32_t f(int32_t a)\n    REQUIRES(a >= 0)\n    ENSURES_WP((int64_t)a * a >= 0);\n")
+    assert [k for k, _ in gen_acsl.contracts(src, "f.h")[0].clauses] == ["REQUIRES", "ENSURES_WP"]
+    out, n = gen_acsl.translate(src, "f.h")
+    assert n == 1 and f"ensures {gen_acsl.WP_LABEL}: (int64_t)a * a >= 0;" in out, out
+    cpp = subprocess.run(["gcc", "-E", "-P", "-DIQP_CBMC", f"-I{TOP / 'firmware' / 'include'}",
+                          f"-I{TOP / 'build' / 'cfg' / fw.cfg['name'] / 'include'}", "-"],
+                         input='#include "cov.h"\n', capture_output=True, text=True)
+    assert cpp.returncode == 0, cpp.stderr[-2000:]
+    proto = cpp.stdout[cpp.stdout.index("cov_minor_guarded"):]
+    proto = proto[:proto.index(";")]
+    assert "__CPROVER_ensures" in proto and "(int64_t)(pii) * (pjj)" not in proto.replace("\n", " ")
+
+
 @pytest.mark.slow
 def test_a_cbmc_warning_fails_the_proof_unless_allowed(tmp_path: Path) -> None:
     root = _tree(tmp_path)

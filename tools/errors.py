@@ -247,6 +247,32 @@ def _ekf_correct(sensor: str) -> Callable[[Ctx, str, int], None]:
     return run
 
 
+def _ekf_correct_pose(sensor: str) -> Callable[[Ctx, str, int], None]:
+    """One whole vision fix per input (x, y, theta composed, no latency window), with a
+    latency widening r_extra in LAT_R_EXTRA per component."""
+    def run(c: Ctx, name: str, n: int) -> None:
+        import test_ekf as T
+        fw = c.fw
+
+        @st.composite
+        def case_st(draw: Any) -> Any:
+            x, y, th = draw(T.pose_st(fw))
+            cov = draw(T.cov_st(fw, True))  # PSD: a box P makes the composition meaningless
+            z = (draw(T.meas_st(fw, 0)), draw(T.meas_st(fw, 1)), draw(T.meas_st(fw, 2)))
+            extra = tuple(draw(st.integers(*fw.range("lat_r_extra"))) for _ in range(3))
+            return x, y, th, cov, z, extra
+
+        def one(case: Any) -> None:
+            errs = T.correct_pose_errors(fw, c.pq, *case, sensor)
+            if errs is None:
+                c.table.skip(name)
+                return
+            c.table.record(name, errs, case)
+            c.progress(name, c.table.inputs[name])
+        drive(case_st(), n, one)
+    return run
+
+
 def _latency(c: Ctx, name: str, n: int) -> None:
     import test_latency as T
     fw = c.fw
@@ -408,6 +434,8 @@ MODULES: list[Module] = [
     Module("EKF correction, compass", "test_ekf", 2500, _ekf_correct("compass")),
     Module("EKF correction, local vision", "test_ekf", 2500, _ekf_correct("local")),
     Module("EKF correction, global vision", "test_ekf", 2500, _ekf_correct("global")),
+    Module("EKF correction, whole vision fix (x, y, θ composed)", "test_ekf", 1500,
+           _ekf_correct_pose("global")),
     Module("latency compensation (10.6)", "test_latency", 600, _latency),
     Module("VFH+ (5.7, 11.2)", "test_vfh", 1000, _vfh),
     Module("drive (11.3, 7.2.8, 2.14)", "test_drive", 2000, _drive),
@@ -481,6 +509,8 @@ def esc(text: str) -> str:
 def tol_cell(s: Stat) -> str:
     if s.exact:
         return "0 (exact)"
+    if math.isinf(s.bound_lo):
+        return "— (measured)"
     if math.isclose(s.bound_lo, s.bound_hi, rel_tol=1e-3):
         return fmt(s.bound_hi)
     return f"{fmt(s.bound_lo)} – {fmt(s.bound_hi)}"
@@ -489,6 +519,8 @@ def tol_cell(s: Stat) -> str:
 def ratio_cell(s: Stat) -> str:
     if s.exact:
         return "exact" if s.over == 0 else f"**{s.over} mismatches**"
+    if math.isinf(s.bound_lo):
+        return "—"
     cell = f"{s.max_ratio:.4f}" if s.max_ratio >= 1e-3 else fmt(s.max_ratio)
     return f"**{cell}**" if s.max_ratio >= CLOSE else cell
 
@@ -544,7 +576,7 @@ def write_doc(path: Path, t: Table, fw: Firmware, pairs: list[str], scale: float
               "|---|---|---|"]
     lines += [f"| {esc(a)} | {esc(b)} | {esc(c)} |" for a, b, c in NOT_OBSERVABLE]
     lines += ["", "## Findings", ""]
-    measured = [s for s in t.rows.values() if not s.exact]
+    measured = [s for s in t.rows.values() if not s.exact and not math.isinf(s.bound_lo)]
     beyond = [s for s in t.rows.values() if s.over]
     close = [s for s in measured if not s.over and s.max_ratio >= CLOSE]
     loose = [s for s in measured if s.max_err > 0 and s.max_ratio < LOOSE]

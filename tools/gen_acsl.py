@@ -56,7 +56,8 @@ TOP = Path(__file__).resolve().parents[1]
 INCLUDE = TOP / "firmware" / "include"
 SRC = TOP / "firmware" / "src"
 BITS_LABEL = "cbmc_bitprecise"
-CLAUSE_RE = re.compile(r"\b(REQUIRES|ENSURES_BITS|ENSURES|ASSIGNS)\s*\(")
+WP_LABEL = "wp_nonlinear"
+CLAUSE_RE = re.compile(r"\b(REQUIRES|ENSURES_BITS|ENSURES_WP|ENSURES|ASSIGNS)\s*\(")
 # Headers that are not copied: host-only ones the analyses never include.
 SKIP: set[str] = set()
 
@@ -333,6 +334,8 @@ def translate(text: str, name: str = "<text>") -> tuple[str, int]:
                 acsl.append(f"ensures {body};")
             elif kind == "ENSURES_BITS":  # proved by CBMC; WP's hypothesis (contracts.h)
                 acsl.append(f"ensures {BITS_LABEL}: {body};")
+            elif kind == "ENSURES_WP":  # proved by WP; CBMC does not see it (contracts.h)
+                acsl.append(f"ensures {WP_LABEL}: {body};")
         assigns = [b for k, b in clauses if k == "ASSIGNS"]
         acsl.append("assigns " + (", ".join(assigns) if assigns else "\\nothing") + ";")
         if any("*/" in a or "/*" in a for a in acsl):

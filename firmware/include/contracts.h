@@ -24,6 +24,14 @@
  * of a goal; proofs/tools/check_proofs.py checks that every such function has its CBMC proof
  * and prove.py that the proof passed in the same run.
  *
+ * ENSURES_WP is the converse: a guarantee in nonlinear integer arithmetic (a product of two
+ * 32-bit values compared with another) that WP proves, with its provers' nonlinear
+ * arithmetic, and that CBMC's bit-blasted multipliers do not reach in minutes (the minors'
+ * guard of cov.h: 200 s without a verdict for one pair, 2026-12-22).  For CBMC it vanishes:
+ * CBMC neither checks nor assumes it, so no CBMC verdict rests on it.  In ACSL it is named
+ * wp_nonlinear and is a goal; proofs/tools/check_proofs.py fails if such a function is in no
+ * WP analysis of proofs/frama-c/run_framac.py.
+ *
  * Only C expressions that mean the same in C, CBMC and ACSL belong inside: comparisons,
  * &&, ||, !, arithmetic that cannot overflow (widen with (int64_t) where needed), the
  * helpers below.  Implication is written with IMPLIES(a, b).
@@ -35,6 +43,7 @@
 #define REQUIRES(...) __CPROVER_requires(__VA_ARGS__)
 #define ENSURES(...) __CPROVER_ensures(__VA_ARGS__)
 #define ENSURES_BITS(...) __CPROVER_ensures(__VA_ARGS__)
+#define ENSURES_WP(...)
 #define ASSIGNS(...) __CPROVER_assigns(__VA_ARGS__)
 /* a loop's contract, between its header and its body (proofs with LOOP_CONTRACTS) */
 #define LOOP_ASSIGNS(...) __CPROVER_assigns(__VA_ARGS__)
@@ -50,6 +59,7 @@
 #define REQUIRES(...)
 #define ENSURES(...)
 #define ENSURES_BITS(...)
+#define ENSURES_WP(...)
 #define ASSIGNS(...)
 #define LOOP_ASSIGNS(...)
 #define LOOP_INVARIANT(...)

@@ -23,7 +23,11 @@
  *   Table 10.1     ekf_correct_compass (H = (0 0 1)), ekf_correct_pose (H = I, local/global vision)
  *
  * With diagonal R the joint update of Table 10.1 equals the sequential scalar updates in
- * x, y, theta order (the reference checks this against the joint matrix form).
+ * x, y, theta order (the reference checks this against the joint matrix form), except when
+ * the x and y updates carry the heading across z_theta +- pi: the sequential theta step wraps
+ * its innovation against the heading after them, the joint form against the prior one, and
+ * the two differ by 2 pi (9.3 mm and 6.5 mrad in tests/test_ekf.py's example; the order is
+ * kept, docs/decisions.md).
  *
  * Process noise (10.12-10.15): the thesis's "Varianz in X- und Y-Richtung bezgl. dem
  * Koordinatensystem des Roboters" transformed into the field's frame.  A variance rotates
@@ -74,7 +78,14 @@
  *    is, and the proofs rely on them.  That they never act and that P stays PSD within one
  *    step's rounding is measured, not proved (tests/test_ekf_psd.py, the soak's
  *    stats.clipped_gain / clipped_step and smallest eigenvalue: docs/robustness.md);
- *  - P is saturated into its invariant (cov.h); every saturation that acts is counted.
+ *  - P is saturated into its invariant (cov.h); every saturation that acts is counted;
+ *  - rounding can leave P with a negative 2x2 principal minor even from a PSD P (a
+ *    counterexample through ekf_correct_scalar: tests/test_ekf_psd.py), so the tick restores
+ *    P_ij^2 <= P_ii P_jj after the prediction and after the corrections (cov_guard_minors,
+ *    counted in stats.guarded_minors).  Proved of the guard: its result has every 2x2 minor
+ *    >= 0 (WP, frama-c/wp-cov: a product against a product, out of CBMC's reach), and it
+ *    keeps COV_OK, the diagonal, and moves entries only toward 0 (CBMC).  The 3x3 determinant
+ *    is not guarded: PSD itself stays a measurement.
  */
 #ifndef IQP_EKF_H
 #define IQP_EKF_H
@@ -114,6 +125,7 @@ typedef struct {
     uint32_t predictions, propagations, noise_flushes, collisions;
     uint32_t accepted, gated, relocalisations, heading_relocalisations, position_relocalisations;
     uint32_t clipped_cov, clipped_gain, clipped_step, clamped_pose;
+    uint32_t guarded_minors; /* entries cov_guard_minors moved (control.c, after each stage) */
 } ekf_stats_t;
 
 typedef struct {

@@ -247,6 +247,14 @@ void fw_plan(const fw_t *fw, tdt_input_t *p, fw_trace_t *trace)
 }
 
 /* The tick; trace == NULL in the proven, production path (fw_tick). */
+/* Rounding can leave P with a negative 2x2 principal minor (cov.h, COV_MINOR_OK): restored
+ * after the prediction and after the corrections, so that every P the next stage reads has
+ * them >= 0 (the premise of the gain clamp's K_MAX, ekf.h). */
+static void guard_minors(fw_t *fw)
+{
+    fw->ekf.stats.guarded_minors += (uint32_t)cov_guard_minors(&fw->ekf.p);
+}
+
 static void tick(fw_t *fw, const fw_inputs_t *in, fw_outputs_t *out, fw_trace_t *trace)
 {
     odo_delta_t d;
@@ -274,6 +282,7 @@ static void tick(fw_t *fw, const fw_inputs_t *in, fw_outputs_t *out, fw_trace_t 
     int collision = fw_sense_motion(fw, in, &d, trace);
     /* world model */
     ekf_predict(&fw->ekf, &d, collision, &motion);
+    guard_minors(fw);
     lat_push(&fw->lat, &motion, (uint32_t)fx_abs(d.dn_l), (uint32_t)fx_abs(d.dn_r));
     if (trace) {
         trace->flushed = fw->ekf.stats.noise_flushes != flushes;
@@ -287,6 +296,7 @@ static void tick(fw_t *fw, const fw_inputs_t *in, fw_outputs_t *out, fw_trace_t 
         trace->noise_pulses_r = fw->ekf.noise_pulses_r;
     }
     fw_correct(fw, in, &gv, trace);
+    guard_minors(fw);
     /* planning */
     fw_plan(fw, &p, trace);
     bhv_step(&fw->bhv, &p, &bo);

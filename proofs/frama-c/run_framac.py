@@ -92,6 +92,16 @@ WP_IQ_GROUPS = {
                             "atan_fast_sum", "recip_q30_linear"],
 }
 
+# The covariance's minors guard (cov.c): its ENSURES_WP clauses (P_ij^2 <= P_ii P_jj, a
+# product compared with a product) are goals here; cov_isqrt_floor is taken by its contract
+# (its range, ENSURES_BITS, proved by CBMC).
+WP_COV_FUNCTIONS = ["cov_minor_guarded", "cov_guard_minors"]
+
+
+def wp_functions() -> set[str]:
+    """Every function some WP analysis proves (check_proofs.py: each ENSURES_WP is a goal)."""
+    return {f for a in analyses().values() if a["kind"] == "wp" for f in a["functions"]}
+
 # The IQ primitives the tick calls, which eva-tick takes by their contracts: their bodies are
 # proved free of run-time errors by WP with RTE (the wp-iqmath analyses) and their contracts
 # by CBMC (iq_ranges/iq_*); prove.py requires those CBMC proofs to pass in the same run
@@ -120,6 +130,8 @@ def analyses() -> dict[str, dict[str, Any]]:
                      "functions": WP_ANGLE_FUNCTIONS, "inline": INLINE_ANGLE},
         **{name: {"kind": "wp", "files": ["acsl:src/iqmath.c", HERE / "wp_lemmas.c"],
                   "functions": fs, "inline": INLINE_IQ} for name, fs in WP_IQ_GROUPS.items()},
+        "wp-cov": {"kind": "wp", "files": [SRC / "cov.c"], "functions": WP_COV_FUNCTIONS,
+                   "inline": []},
         "eva-latency": {"kind": "eva", "main": "main",
                         "files": [HERE / "eva_latency.c", SRC / "latency.c", SRC / "angle.c",
                                   "acsl:src/iqmath.c"],

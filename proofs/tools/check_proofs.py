@@ -9,6 +9,8 @@
    firmware/src) is either proven or listed in UNPROVEN below with the reason.
 5. Every function with an ENSURES_BITS clause (a bit-precise fact that WP takes as a
    hypothesis, contracts.h) has its own CBMC enforcement proof.
+6. Every function with an ENSURES_WP clause (a nonlinear fact CBMC does not see, contracts.h)
+   is proved by one of the WP analyses of proofs/frama-c/run_framac.py.
 """
 from __future__ import annotations
 
@@ -21,6 +23,15 @@ sys.path.insert(0, str(TOP / "tools"))
 sys.path.insert(0, str(Path(__file__).resolve().parent))
 import gen_acsl  # noqa: E402  (tools/gen_acsl.py: the contract parser)
 from proofdirs import make_vars, proof_dirs, proof_name  # noqa: E402
+
+
+
+def wp_proved() -> set[str]:
+    """The functions the WP analyses of proofs/frama-c/run_framac.py prove."""
+    sys.path.insert(0, str(TOP / "proofs" / "frama-c"))
+    import run_framac  # noqa: E402  (imported late: it reads the tree's configuration)
+    return run_framac.wp_functions()
+
 
 # Contracted functions with no proof of their own, and why.
 UNPROVEN = {
@@ -38,7 +49,7 @@ UNPROVEN = {
 }
 
 
-def contracted_functions(clause: str = "REQUIRES|ENSURES_BITS|ENSURES|ASSIGNS") -> set[str]:
+def contracted_functions(clause: str = "REQUIRES|ENSURES_BITS|ENSURES_WP|ENSURES|ASSIGNS") -> set[str]:
     """Functions with a contract in firmware/include/*.h or firmware/src/*.c (static helpers);
     with clause="ENSURES_BITS", those with a bit-precise clause.  The contracts are read by
     gen_acsl.contracts, the one parser of the contract syntax (clauses nest to any depth)."""
@@ -82,6 +93,8 @@ def main() -> int:
         problems.append(f"{f} has a contract but no proof (prove it or list it in UNPROVEN)")
     for f in sorted(contracted_functions("ENSURES_BITS") - set(enforced)):
         problems.append(f"{f} has ENSURES_BITS clauses (WP's hypotheses) but no CBMC proof of them")
+    for f in sorted(contracted_functions("ENSURES_WP") - wp_proved()):
+        problems.append(f"{f} has ENSURES_WP clauses (CBMC does not see them) but no WP analysis proves them")
     print(f"check_proofs: {len(proofs)} proofs, {len(enforced)} contracts enforced, "
           f"{len(uses)} used by replacement, {len(UNPROVEN)} API contracts not used by the firmware")
     for p in problems:

@@ -1,6 +1,6 @@
 # The whole 1 ms tick, for any raw inputs: the state stays within FW_OK (pose in the field plus margin, heading normalised, P within its invariant) and nothing overflows anywhere. With fw_init this covers every tick by induction.
 FUNCTION = fw_tick
-USES = fw_sense_radio fw_sense_motion ekf_predict lat_push fw_correct fw_plan bhv_step drive_delta_angle drive_ramp
+USES = fw_sense_radio fw_sense_motion ekf_predict cov_guard_minors lat_push fw_correct fw_plan bhv_step drive_delta_angle drive_ramp
 SOURCES = control.c ekf.c cov.c matrix_gen.c angle.c iqmath.c odometry.c latency.c sensors.c radio.c vfh.c drive.c behaviour.c
 UNWIND = 14
 OBJECT_BITS = 12

@@ -1,0 +1,6 @@
+# The minors' guard (cov.c): from any P in COV_OK, P stays in COV_OK with its diagonal unchanged and each off-diagonal entry moved only toward 0 (the minors >= 0: ENSURES_WP, frama-c/wp-cov).
+FUNCTION = cov_guard_minors
+USES = cov_minor_guarded
+SOURCES = cov.c
+UNWIND = 10
+include ../../Makefile.common
