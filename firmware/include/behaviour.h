@@ -36,7 +36,7 @@
 typedef struct {
     uint_least8_t mode;
     uint_least8_t avoid;   /* collision avoidance for goto / square */
-    uint_least8_t corner;  /* square and odometry run: the corner being driven to, 1..4 */
+    uint_least8_t corner;  /* square and odometry run: the corner being driven to, 1..4; 0 before the first (bhv_init) */
     int_least8_t turn_dir; /* square: +1 counter-clockwise, -1 clockwise */
     int32_t origin_x_m, origin_y_m, origin_th_rad; /* square: start pose; latency test: centre */
     int32_t dir_c, dir_s;  /* square: cos, sin of the start heading (Q_TRIG) */

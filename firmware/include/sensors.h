@@ -3,7 +3,7 @@
  *
  * Every word from the outside world passes through here before the EKF sees it.  A word
  * outside its sensor's range is rejected with a reason code, counted, and changes nothing;
- * what is accepted satisfies the EKF's preconditions (proven in proofs/iq_ranges/sensors_*).
+ * what is accepted satisfies the EKF's preconditions (proven in proofs/iq_ranges/sensor_*).
  *
  *   compass (HMC6352, 7.2.4.2)      heading word in 0.1 deg, 0..3599
  *   local vision (7.2.4.4)          x, y in mm on the field, heading in 0.1 deg
