@@ -47,8 +47,8 @@ from typing import Any
 from mutants import covmap, generate, tce
 from mutants.generate import MechMutant
 from mutants.run import (PY, SOURCE_HASHED, TOP, Baseline, call_graph, copy_tree, env_for, main_tree_proof_result,
-                         make_vars, proof_dirs, proof_name, reaches, run_fuzz, run_proof, run_radio_fuzz, sh,
-                         tree_hash)
+                         make_vars, proof_dirs, proof_name, proof_verdict, reaches, run_fuzz, run_proof,
+                         run_radio_fuzz, sh, tree_hash)
 
 RUNNER_VERSION = 1
 TARGET = 0.90  # lower bound of the 95 % interval of the kill rate
@@ -417,22 +417,12 @@ def run_mutant(m: MechMutant, text: str, w: WorkTree, sel: covmap.Selector, base
                 r = run_proof(w.root, proof, model, config)
                 spent += time.monotonic() - t
                 name = "proof:" + proof_name(proof, model, config)
-                st = r.get("status")
-                if st == "proved":
-                    stage(name, "pass", t)
-                    continue
-                if st == "timeout":
-                    stage(name, "inconclusive", t, "timeout")
+                verdict, detail = proof_verdict(r, base, proof, model, config)
+                stage(name, verdict, t, detail)
+                if verdict == "inconclusive":
                     inconclusive.append(name)
-                    continue
-                good, bst = base.proof_ok(proof, model, config)
-                detail = f"{st}: {r.get('property')} at {Path(str(r.get('file'))).name}:{r.get('line')} " \
-                         f"({r.get('function')})" if r.get("property") else f"{st}: {' '.join(r.get('notes', []))[:300]}"
-                if not good:
-                    stage(name, "not used", t, f"{detail}; the original gives '{bst}' too")
-                    continue
-                stage(name, "fail", t, detail)
-                return done("killed", name, detail)
+                elif verdict == "fail":
+                    return done("killed", name, detail)
             if inconclusive:
                 res["inconclusive"] = inconclusive
         if opts.fuzz_time > 0 and sel.fuzz_reaches(m, text):

@@ -346,6 +346,24 @@ def run_proof(root: Path, proof: str, model: str, pairs: tuple[str, ...] = ()) -
     return {"status": "error", "notes": [out[-600:]]}
 
 
+def proof_verdict(r: dict[str, Any], base: Any, proof: str, model: str,
+                  pairs: tuple[str, ...]) -> tuple[str, str]:
+    """The stage verdict of one proof run on a mutant: pass (proved), inconclusive (a timeout,
+    never a kill), not used (it fails on the original too: base.proof_ok) or fail (a kill),
+    with the detail the report shows."""
+    st = r.get("status")
+    if st == "proved":
+        return "pass", ""
+    if st == "timeout":
+        return "inconclusive", "timeout"
+    detail = f"{st}: {r.get('property')} at {Path(str(r.get('file'))).name}:{r.get('line')} " \
+             f"({r.get('function')})" if r.get("property") else f"{st}: {' '.join(r.get('notes', []))[:300]}"
+    ok, bst = base.proof_ok(proof, model, pairs)
+    if not ok:
+        return "not used", f"{detail}; the original gives '{bst}' too"
+    return "fail", detail
+
+
 def proof_name(proof: str, model: str, pairs: tuple[str, ...]) -> str:
     """group/proof[model], with the configuration when it is not the default one."""
     return f"{proof}[{model}]" + (f"{{{' '.join(pairs)}}}" if pairs else "")
@@ -526,24 +544,13 @@ def run_mutant(m: Mutant, base: Baseline, work_root: Path, fuzz_time: float, log
         for proof, model, pairs in [(pr, mo, ()) for pr, mo, _ in proofs] + \
                 [(pr, mo, tuple(c.split())) for c in m.configs for pr, mo, _ in proofs]:
             t = time.monotonic()
-            r = run_proof(root, proof, model, pairs)
-            st = r.get("status")
             name = "proof:" + proof_name(proof, model, pairs)
-            if st == "proved":
-                stage(name, "pass", t)
-                continue
-            if st == "timeout":
-                stage(name, "inconclusive", t, "timeout")
+            verdict, detail = proof_verdict(run_proof(root, proof, model, pairs), base, proof, model, pairs)
+            stage(name, verdict, t, detail)
+            if verdict == "inconclusive":
                 inconclusive.append(name)
-                continue
-            ok, bst = base.proof_ok(proof, model, pairs)
-            detail = f"{st}: {r.get('property')} at {Path(str(r.get('file'))).name}:{r.get('line')} " \
-                     f"({r.get('function')})" if r.get("property") else f"{st}: {' '.join(r.get('notes', []))[:300]}"
-            if not ok:
-                stage(name, "not used", t, f"{detail}; the original gives '{bst}' too")
-                continue
-            stage(name, "fail", t, detail)
-            return done("killed", name, detail)
+            elif verdict == "fail":
+                return done("killed", name, detail)
         # the rest of the unit tests
         rest = [f for f in unit_tests() if f not in first]
         k = tests_stage("tests-rest", rest)

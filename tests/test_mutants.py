@@ -112,3 +112,23 @@ def test_every_mutant_compiles_with_the_host_flags(fw, tmp_path):
         if r.returncode != 0:
             failures.append(f"{m.id}: {r.stderr.strip()[:300]}")
     assert not failures, "\n".join(failures)
+
+
+def test_proof_verdict_of_a_mutant():
+    """The one proof step of both runners (mutants/run.py, mech.py): proved passes, a timeout
+    is inconclusive and never a kill, a failure kills only if the original proves."""
+    from mutants.run import proof_verdict
+
+    class Base:
+        def __init__(self, ok: bool) -> None:
+            self.ok = ok
+
+        def proof_ok(self, proof, model, pairs):
+            return self.ok, "proved" if self.ok else "failed"
+
+    failed = {"status": "failed", "property": "overflow", "file": "/x/ekf.c", "line": 7, "function": "f"}
+    assert proof_verdict({"status": "proved"}, Base(True), "g/p", "lp64", ()) == ("pass", "")
+    assert proof_verdict({"status": "timeout"}, Base(True), "g/p", "lp64", ()) == ("inconclusive", "timeout")
+    assert proof_verdict(failed, Base(True), "g/p", "lp64", ()) == ("fail", "failed: overflow at ekf.c:7 (f)")
+    v, d = proof_verdict(failed, Base(False), "g/p", "lp64", ())
+    assert v == "not used" and "the original gives 'failed' too" in d
