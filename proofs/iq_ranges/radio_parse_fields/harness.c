@@ -12,15 +12,5 @@ void harness(void);
 
 void harness(void)
 {
-    uint_least8_t packet[RADIO_PACKET_BYTES]; /* any packet */
-    radio_packet_t pk;
-    radio_cmd_t got, want;
-    unsigned i;
-    for (i = 0; i < RADIO_PACKET_BYTES; i++) {
-        pk.b[i] = packet[i];
-    }
-    if (radio_parse(packet, &got) == RADIO_OK) {
-        radio_decode_fields(pk, RADIO_OCTET(packet[0]), &want);
-        ASSERT(radio_cmd_equal(&got, &want), "radio_parse: an accepted command is radio_decode_fields' command");
-    }
+    ASSERT(radio_parse_is_decode_fields(), "radio_parse: an accepted command is radio_decode_fields' command");
 }
