@@ -497,7 +497,8 @@ def correct_scalar_errors(fw, pq, x: int, y: int, th: int, cov: dict[str, int], 
     return out
 
 
-WHOLE_FIX = "measured (no bound asserted: the composition is bounded by the single-step rows)"
+WHOLE_FIX = ("measured, not asserted: the single-step rows are the checked bounds; a step's P error "
+             "reaches the next step's state as dP |nu| / S <= 5 dP / sqrt(S)")
 
 
 def correct_pose_errors(fw, pq, x: int, y: int, th: int, cov: dict[str, int], z: tuple[int, int, int],

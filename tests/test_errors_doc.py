@@ -44,6 +44,10 @@ def problems(text: str, expected: set[tuple[str, str]], cfg_name: str) -> list[s
             out.append(f"{module}: row '{name}' malformed: {cells}")
             continue
         ratio = cells[8].strip("*")
+        if ratio == "—":  # a measured-only row (no bound asserted): its tolerance cell says so
+            if cells[6] != "— (measured)":
+                out.append(f"{module}: row '{name}' has no ratio but a tolerance {cells[6]}")
+            continue
         if ratio not in ("exact",) and not ratio.endswith("mismatches"):
             r = float(ratio)
             if r > 1 and name not in text.split("## Findings", 1)[-1]:
