@@ -107,6 +107,10 @@ def failures(fw, r: dict) -> list[str]:
                    f"< -{rounding_bound_lsb(fw)} (tick, world {r['at']})")
     if r["clipped_gain"] or r["clipped_step"]:
         out.append(f"clamp acted: gain {r['clipped_gain']}, step {r['clipped_step']}")
+    if r["guarded_minors"]:
+        # P positive definite by tens of LSB on these worlds (measured 30-52): nothing for
+        # the guard to repair, so an action means the arithmetic made a minor negative
+        out.append(f"minors guard acted {r['guarded_minors']} times")
     return out
 
 
@@ -120,13 +124,15 @@ def test_P_stays_psd_within_rounding_and_the_clamps_never_act(fw, kind, ticks, w
 
 @pytest.mark.slow
 def test_psd_check_fails_on_a_sign_flip_in_the_covariance_update(fw, tmp_path):
-    """The same check on the firmware with SIGN_FLIP, on the hostile worlds' first 5,000 ticks:
-    P leaves PSD beyond the rounding bound (measured: -243 LSB at tick 4680, 2026-12-21)."""
+    """The same check on the firmware with SIGN_FLIP, on the hostile worlds' first 5,000 ticks.
+    Before the minors guard, P left PSD beyond the rounding bound (-243 LSB at tick 4680,
+    2026-12-21); the guard now repairs the 2x2 minors the flip breaks (smallest eigenvalue
+    -0.32 LSB, 2026-12-22), and the check catches the flip by the guard's actions."""
     from fuzz.mutant import build_mutant
 
     mutant = build_mutant(fw, *SIGN_FLIP, tmp_path, tag="psd-sign")
     r = run_worlds(mutant, "hostile", 5_000, HOSTILE_WORLDS, SEED)
-    assert any(f.startswith("P not PSD") for f in failures(fw, r)), r
+    assert any(f.startswith(("P not PSD", "minors guard acted")) for f in failures(fw, r)), r
 
 
 # ---- the 2x2 minors: the counterexample and the guard ------------------------------------------
