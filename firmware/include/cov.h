@@ -28,9 +28,9 @@ typedef struct {
  * exact 64-bit integers (|P| <= P_MAX < 2^31, so each product fits).  What the gain clamp's
  * derivation assumes (ekf.h, K_MAX: |P_ji| <= sqrt(P_ii P_jj)); with the non-negative diagonal
  * of COV_OK it is the "at least" form of positive semi-definiteness (the 3x3 determinant is
- * not included: docs/errors.md, 'Positive semi-definiteness').  Rounding can break it (a
- * block P_yy = 2970187, P_yt = 433, P_tt = 0 LSB after an x update from a PSD P:
- * tests/test_ekf_psd.py), so cov_guard_minors restores it after every step. */
+ * not included: docs/decisions.md).  Rounding can break it (from a PSD P, a y update leaves
+ * P_xx P_tt - P_xt^2 = -834 LSB^2: tests/test_ekf_psd.py's counterexample), so the tick
+ * restores it with cov_guard_minors after the prediction and after the corrections. */
 #define COV_MINOR_OK(pii, pjj, pij) ((int64_t)(pij) * (pij) <= (int64_t)(pii) * (pjj))
 #define COV_MINORS_OK(p)                                                                    \
     (COV_MINOR_OK((p)->xx, (p)->yy, (p)->xy) && COV_MINOR_OK((p)->xx, (p)->tt, (p)->xt) &&  \

@@ -246,7 +246,6 @@ void fw_plan(const fw_t *fw, tdt_input_t *p, fw_trace_t *trace)
     }
 }
 
-/* The tick; trace == NULL in the proven, production path (fw_tick). */
 /* Rounding can leave P with a negative 2x2 principal minor (cov.h, COV_MINOR_OK): restored
  * after the prediction and after the corrections, so that every P the next stage reads has
  * them >= 0 (the premise of the gain clamp's K_MAX, ekf.h). */
@@ -255,6 +254,7 @@ static void guard_minors(fw_t *fw)
     fw->ekf.stats.guarded_minors += (uint32_t)cov_guard_minors(&fw->ekf.p);
 }
 
+/* The tick; trace == NULL in the proven, production path (fw_tick). */
 static void tick(fw_t *fw, const fw_inputs_t *in, fw_outputs_t *out, fw_trace_t *trace)
 {
     odo_delta_t d;
