@@ -29,7 +29,7 @@ from proofdirs import make_vars, proof_dirs, proof_name  # noqa: E402
 def wp_proved() -> set[str]:
     """The functions the WP analyses of proofs/frama-c/run_framac.py prove."""
     sys.path.insert(0, str(TOP / "proofs" / "frama-c"))
-    import run_framac  # noqa: E402  (imported late: it reads the tree's configuration)
+    import run_framac  # noqa: E402  (proofs/frama-c is not on the path until here)
     return run_framac.wp_functions()
 
 
