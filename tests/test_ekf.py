@@ -430,6 +430,13 @@ def meas_st(fw, axis):
     return st.integers(0, 2 * fw.k("angle_half") - 1)
 
 
+def clear_of_gate(pq, F, info) -> bool:
+    """The reference's gate decision lies more than 1 LSB_c (in nu^2) from its boundary
+    nu^2 = gate^2 S: only there do the firmware and the reference compare."""
+    g = pq.v("gate_sigma")
+    return abs(info.nu[0] ** 2 - g * g * info.S[0]) * mpmath.mpf(2) ** F.c > 1
+
+
 def correct_scalar_errors(fw, pq, x: int, y: int, th: int, cov: dict[str, int], axis: int, z: int,
                           r: int, compass: bool = False) -> list[Err] | None:
     """ekf_correct_scalar (4.9-4.11) of component `axis` with fix z and variance r (or, with
@@ -447,10 +454,7 @@ def correct_scalar_errors(fw, pq, x: int, y: int, th: int, cov: dict[str, int], 
     q_nu = F.a if axis == 2 else F.p
     zr = B.arr([F.real(z, q_nu)])
     ref, info = ref_ekf.correct_scalar(st0, axis, zr, B.arr([F.real(r, F.c)]), np.array([True]), pq, B)
-    # the gate: compare only away from its boundary (1 LSB_c in nu^2)
-    g = pq.v("gate_sigma")
-    dist = abs(info.nu[0] ** 2 - g * g * info.S[0]) * mpmath.mpf(2) ** F.c
-    if not dist > 1:
+    if not clear_of_gate(pq, F, info):
         return None
     lsb = lambda b: mpmath.mpf(2) ** -b  # noqa: E731
     half = fw.k("angle_half")
@@ -522,8 +526,7 @@ def correct_pose_errors(fw, pq, x: int, y: int, th: int, cov: dict[str, int], z:
     ref, infos, _ = ref_ekf.correct_pose(
         st0, sensor, (B.arr([F.real(z[0], F.p)]), B.arr([F.real(z[1], F.p)]), B.arr([F.real(z[2], F.a)])),
         tuple(B.arr([F.real(e, F.c)]) for e in extra), np.array([True]), pq, B)
-    g = pq.v("gate_sigma")
-    if any(not abs(i.nu[0] ** 2 - g * g * i.S[0]) * mpmath.mpf(2) ** F.c > 1 for i in infos):
+    if not all(clear_of_gate(pq, F, i) for i in infos):
         return None
     want_mask = sum((1 << k) for k, i in enumerate(infos) if i.gated[0])
     out = [exact("gate mask", mask == want_mask, "the same three decisions")]
@@ -655,6 +658,21 @@ def test_partial_runs_end_and_full_gating_leaves_them(fw):
     assert (f.th_gated_run, f.pos_gated_run, f.gv_gated_run) == (0, 0, 0)
 
 
+def sequential_and_joint(pq, x: list, z: list, P: np.ndarray, z_joint: list) -> tuple:
+    """Table 10.1's global-vision fix z from state x with covariance P (shape (1, 3, 3), 50
+    digits): the reference's sequential scalar updates (asserted not gated) and the joint form
+    fed z_joint (z with the heading the joint form's wrap gives, or z itself)."""
+    R = [pq.v("r_gv_x"), pq.v("r_gv_y"), pq.v("r_gv_theta")]
+    s0 = ref_ekf.State(B.arr([x[0]]), B.arr([x[1]]), B.arr([x[2]]), P, np.array([0]), np.array([0]),
+                       np.array([0]))
+    s1, infos, _ = ref_ekf.correct_pose(s0, "global", tuple(B.arr([v]) for v in z),
+                                        tuple(B.arr([0]) for _ in range(3)), np.array([True]), pq, B)
+    assert not any(i.gated[0] for i in infos)
+    xj, Pj = ref_ekf.correct_joint(np.array(x, dtype=object), P[0], np.array(z_joint, dtype=object),
+                                   np.diag(np.array(R, dtype=object)), B)
+    return s1, xj, Pj
+
+
 def test_sequential_scalar_updates_equal_joint_update(pq):
     """Table 10.1 with H = I and diagonal R: three scalar updates (the firmware's order) give
     the joint K = P (P + R)^-1 update exactly (reference, 50 digits, no gate active), here
@@ -670,14 +688,7 @@ def test_sequential_scalar_updates_equal_joint_update(pq):
                 P[0, i, j] = mpmath.mpf(Pf[i, j])
         x = [mpmath.mpf("1.0"), mpmath.mpf("0.9"), mpmath.mpf("1.0")]
         z = [mpmath.mpf("1.01"), mpmath.mpf("0.88"), mpmath.mpf("1.02")]
-        R = [pq.v("r_gv_x"), pq.v("r_gv_y"), pq.v("r_gv_theta")]
-        s0 = ref_ekf.State(B.arr([x[0]]), B.arr([x[1]]), B.arr([x[2]]), P, np.array([0]), np.array([0]),
-                      np.array([0]))
-        s1, infos, _ = ref_ekf.correct_pose(s0, "global", tuple(B.arr([v]) for v in z),
-                                       tuple(B.arr([0]) for _ in range(3)), np.array([True]), pq, B)
-        assert not any(i.gated[0] for i in infos)
-        xj, Pj = ref_ekf.correct_joint(np.array(x, dtype=object), P[0], np.array(z, dtype=object),
-                                  np.diag(np.array(R, dtype=object)), B)
+        s1, xj, Pj = sequential_and_joint(pq, x, z, P, z)
         got = [s1.x[0], s1.y[0], s1.th[0]]
         for i in range(3):
             assert abs(got[i] - xj[i]) < mpmath.mpf(10) ** -40
@@ -701,17 +712,9 @@ def test_sequential_and_joint_updates_differ_when_the_heading_wraps(pq):
     for i in range(3):
         for j in range(3):
             P[0, i, j] = mpmath.mpf(entries.get((min(i, j), max(i, j)), "0"))
-    R = [pq.v("r_gv_x"), pq.v("r_gv_y"), pq.v("r_gv_theta")]
-    s0 = ref_ekf.State(B.arr([x[0]]), B.arr([x[1]]), B.arr([x[2]]), P, np.array([0]), np.array([0]),
-                       np.array([0]))
-    s1, infos, _ = ref_ekf.correct_pose(s0, "global", tuple(B.arr([v]) for v in z),
-                                        tuple(B.arr([0]) for _ in range(3)), np.array([True]), pq, B)
-    assert not any(i.gated[0] for i in infos)
     nu = z[2] - x[2]
     nu -= two_pi * mpmath.floor((nu + mpmath.pi) / two_pi)  # the joint form's wrap, (10.4)
-    xj, _ = ref_ekf.correct_joint(np.array(x, dtype=object), P[0],
-                                  np.array([z[0], z[1], x[2] + nu], dtype=object),
-                                  np.diag(np.array(R, dtype=object)), B)
+    s1, xj, _ = sequential_and_joint(pq, x, z, P, [z[0], z[1], x[2] + nu])
     dth = (s1.th[0] - xj[2] + mpmath.pi) % two_pi - mpmath.pi
     assert abs((s1.x[0] - xj[0]) - mpmath.mpf("0.009300")) < mpmath.mpf("1e-6")
     assert abs(s1.y[0] - xj[1]) < mpmath.mpf(10) ** -40
